@@ -9,6 +9,7 @@ loop stable with Level 1 margins and a lower gust response in every axis). The f
 
 import importlib.util
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -18,7 +19,7 @@ import pytest
 
 RECIPE = Path(__file__).resolve().parents[1] / "synthesis" / "sas_30kt" / "recipe.py"
 FILES = ("specs.csv", "parameters.csv", "parameters.json", "disrnl1_db.csv", "hq_windows.png", "summary.json",
-         "yaw_tradeoff.csv", "saturation.csv")
+         "yaw_tradeoff.csv", "saturation.csv", "limits.csv")
 
 
 def load_recipe():
@@ -144,6 +145,43 @@ def test_smoke_criteria(recipe, smoke):
     assert np.allclose(sat["rms_linear_pct"], sat["rms_predicted_pct"], rtol=0.1)
     small = sat[sat.gust_scale == min(recipe.SAT_SCALES)]
     assert small["time_to_divergence_s"].isna().all() and (small["fraction_saturated"] < 0.05).all()
+    check_limits(out, summary, table)
+    lim = pd.read_csv(out / "limits.csv")
+    # 8-state smoke plant, 30 deg WOD (README "What no controller can beat"; 24-state values in the
+    # slow test): no controller puts all six summed objectives in Level 1 (certificate 0.90); the
+    # least yaw RMS with the other five in Level 1 is 76.4 %; all six need the RmsAcG1 boundaries x 1.52
+    assert not lim.iloc[0]["feasible"] and lim.iloc[0]["certificate"] > 0.5
+    yaw = lim[lim.signal == "RmsAcG1 (yaw)"].iloc[0]
+    assert yaw["feasible"] and yaw["value"] == pytest.approx(76.4, abs=1.0)
+    assert lim.iloc[-1]["value"] == pytest.approx(1.52, abs=0.02)
+
+
+def check_limits(out, summary, table):
+    """limits.csv against the optimised SAS, which is one of the controllers the bounds cover."""
+    lim = pd.read_csv(out / "limits.csv")
+    opt = table[(table.design == "optimized") & table.spec.isin(["DisRnL1", "RmsAcG1"])]
+    opt = opt.set_index(["spec", "channel"])["value"].astype(float)
+    # weak duality on the real design (output feedback through filters and washouts): with the dual
+    # weights of the first row, sum w v(SAS) >= sum w v(full-information point) = J*(w)
+    sig = {"p": ("DisRnL1", "roll"), "q": ("DisRnL1", "pitch"), "r": ("DisRnL1", "yaw"),
+           "rsas": ("RmsAcG1", "roll"), "psas": ("RmsAcG1", "pitch"), "ysas": ("RmsAcG1", "yaw")}
+    rows = lim[lim.signal.notna()].set_index("signal")["optimized"]
+    full = {k: float(rows[f"{sp[0]} ({sp[1]})"]) for k, sp in sig.items()}  # full precision (specs.csv is rounded)
+    var = {k: full[k] / math.pi if sp[0] == "DisRnL1" else full[k] ** 2 for k, sp in sig.items()}
+    dual = summary["performance_limits"]["all_level1_dual"]
+    w = dual["weights"]
+    assert set(w) == set(sig)
+    assert sum(w[k] * var[k] for k in w) >= sum(w[k] * dual["variances_at_point"][k] for k in w) * (1 - 1e-9)
+    # every "least" value is a lower bound for any design meeting the other five limits; where the
+    # optimised design meets them, it must not beat the bound
+    lv = {k: (dual["limits"][k]) for k in sig}
+    for _, r in lim[lim.question.str.startswith("least") & lim.signal.notna()].iterrows():
+        name, ch = r.signal.split(" (")
+        me = next(k for k, v in sig.items() if v == (name, ch.rstrip(")")))
+        others_met = all(var[k] <= lv[k] * (1 + 1e-9) for k in sig if k != me)
+        if others_met and r.feasible:
+            assert r.optimized >= r.value * (1 - 1e-6), r
+        assert r.optimized == pytest.approx(opt[(name, ch.rstrip(")"))], rel=1e-5)  # specs.csv: 6 digits
 
 
 @pytest.fixture(scope="module")
@@ -172,7 +210,7 @@ def test_full_size_acceptance(recipe, full):
     crs = o[o.spec == "CrsLnG1"]
     assert (crs["level"] == 1).all(), crs
     # yaw: wherever the sweep puts the gust response in Level 1 with Level 1 margins and stability,
-    # the yaw SAS RMS is outside Level 1 (README "Not met"); measured minimum 104 %, boundary 88.6 %
+    # the yaw SAS RMS is outside Level 1 (README "Not met"); measured minimum 104 %, boundary 50 %
     yt = summary["yaw_tradeoff"]
     assert yt["points_disrnl1_level1_with_margins"] > 0
     assert yt["min_rmsacg1_where_disrnl1_level1_pct"] > yt["rmsacg1_level12_pct"]
@@ -189,6 +227,14 @@ def test_full_size_acceptance(recipe, full):
         assert summary["disrnl1"][ax]["reduction_db"] > 0.0, ax
     t = verify_exact(recipe, summary)
     assert (t.loc[t.priority == "hard", "level"] == 1).all()
+    # what no controller can beat (24-state, measured; README): all six summed objectives in Level 1
+    # is infeasible for every controller of the SAS commands, even measuring every state
+    check_limits(out, summary, table)
+    lim = pd.read_csv(out / "limits.csv")
+    assert not lim.iloc[0]["feasible"] and lim.iloc[0]["certificate"] > 0.5
+    yaw = lim[lim.signal == "RmsAcG1 (yaw)"].iloc[0]
+    assert yaw["value"] == pytest.approx(76.7, abs=1.0) and yaw["optimized"] > yaw["value"]
+    assert lim.iloc[-1]["value"] == pytest.approx(1.53, abs=0.02)
 
 
 @pytest.mark.slow
@@ -203,3 +249,7 @@ def test_full_size_0deg_wod_every_spec_level1(recipe, tmp_path):
     assert summary["all_specs_level1_optimized"] and summary["closed_loop"]["optimized"]["max_real_part"] < 0
     for ax in ("roll", "pitch", "yaw"):
         assert summary["disrnl1"][ax]["reduction_db"] > 5.0, ax  # measured 7.4 / 8.3 / 13.6 dB
+    # the design meets all six summed objectives, so no certificate may say that nobody can
+    check_limits(tmp_path, summary, table)
+    lim = pd.read_csv(tmp_path / "limits.csv")
+    assert lim.iloc[0]["feasible"] and lim.iloc[-1]["value"] < 1.0

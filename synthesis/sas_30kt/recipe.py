@@ -52,6 +52,11 @@ Files written to ``-o DIR`` (default ``out/sas_30kt``):
 ``saturation.csv``
     The optimised design in the time domain with its 10 % SAS authority (:func:`saturation_check`):
     command RMS, fraction of time at the limit, rate RMS with and without the limits.
+``limits.csv``
+    What no controller can beat (:func:`performance_limits`): whether every DisRnL1 and RmsAcG1
+    can be in Level 1 at once for any controller of the three SAS commands that measures every
+    state, with the infeasibility certificate; the least RMS of each SAS command with the other
+    five in Level 1, and of each DisRnL1; the least common RmsAcG1 boundary that would allow all six.
 ``hq_windows.png``
     HQ windows like the seed's Figs. 5.21-5.22, baseline (left) and optimised (right).
 ``summary.json``
@@ -83,6 +88,7 @@ import uh60a_sas as U  # noqa: E402
 from heliship.design import architecture as ar  # noqa: E402
 from heliship.design import specs as S  # noqa: E402
 from heliship.design.levels import load_boundaries  # noqa: E402
+from heliship.design.limits import variance_limits  # noqa: E402
 from heliship.design.optimizer import optimize  # noqa: E402
 
 CONFIG = HERE / "modified_sas.toml"
@@ -320,6 +326,72 @@ SAT_DT, SAT_SECONDS, SAT_SEED = 0.01, 300.0, 0  # unit-variance samples at 100 H
 SAT_SCALES = (1.0, 0.5, 0.3)                    # gust amplitude factors (1 = the seed's samples)
 
 
+def performance_limits(P, wod, specs, optimized=None):
+    """What no controller can beat: the recipe's summed objectives against full-information H2 limits.
+
+    ``heliship.design.limits.variance_limits`` on the plant with the Table 5.1 filters, the three
+    SAS commands as controls, every state measured (the gust-filter states too) and no saturation:
+    a superset of every SAS of this recipe. The limits are the Level 1/2 boundaries of DisRnL1
+    (value = pi x variance) and RmsAcG1 (RMS). Rows: whether all six can be in Level 1 at once
+    (with the infeasibility certificate), the least RMS of each SAS command with the other five in
+    Level 1, the least DisRnL1 of each axis with the other five in Level 1, and the least common
+    RmsAcG1 Level 1/2 boundary (a factor on the recipe's) for which all six can be in Level 1
+    (bisection to 0.5 % between 1/16 and 4). ``optimized`` (spec label -> value of the optimised design)
+    is quoted beside. Returns ``(table, dual)``: ``dual`` holds the weights, limits and LQR-point
+    variances of the first row, so any design's variances can be checked against it.
+    """
+    W = U.gust_block(wod)
+    sig_in = list(W.input_labels) + list(U.SAS_NAMES)
+    G = ct.interconnect([P, W], inplist=sig_in, inputs=sig_in, outlist=list(P.output_labels),
+                        outputs=list(P.output_labels), name="plant_with_gust_filters")
+    dis = {AXES[s.channel][0]: s.boundary.level12 for s in specs if s.name == "DisRnL1"}
+    rms = {U.SAS_NAMES[list(AXES).index(s.channel)]: s.boundary.level12 for s in specs if s.name == "RmsAcG1"}
+    noise, ctrl = list(W.input_labels), list(U.SAS_NAMES)
+
+    def lim(scale=1.0, drop=None):
+        d = {k: v / math.pi for k, v in dis.items()}
+        d.update({k: (scale * v) ** 2 for k, v in rms.items()})
+        d.pop(drop, None)
+        return d
+
+    rows = []
+    r = variance_limits(G, noise, ctrl, lim())
+    dual = {"weights": r.weights, "variances_at_point": r.point, "limits": r.limits, "certificate": r.certificate}
+    rows.append({"question": "all DisRnL1 and RmsAcG1 in Level 1", "signal": "", "feasible": r.feasible,
+                 "certificate": r.certificate, "value": float("nan"), "level12": float("nan"),
+                 "optimized": float("nan")})
+    for ax, c in zip(AXES, ctrl):
+        rb = variance_limits(G, noise, ctrl, lim(drop=c), objective=c)
+        rows.append({"question": "least RmsAcG1 with the other five in Level 1", "signal": f"RmsAcG1 ({ax})",
+                     "feasible": rb.feasible, "certificate": rb.certificate,
+                     "value": math.sqrt(max(rb.bound, 0.0)) if rb.feasible else math.inf, "level12": rms[c],
+                     "optimized": float("nan") if optimized is None else optimized[f"RmsAcG1 ({ax})"]})
+    for ax in AXES:
+        rate = AXES[ax][0]
+        rb = variance_limits(G, noise, ctrl, lim(drop=rate), objective=rate)
+        rows.append({"question": "least DisRnL1 with the other five in Level 1", "signal": f"DisRnL1 ({ax})",
+                     "feasible": rb.feasible, "certificate": rb.certificate,
+                     "value": math.pi * max(rb.bound, 0.0) if rb.feasible else math.inf, "level12": dis[rate],
+                     "optimized": float("nan") if optimized is None else optimized.get(f"DisRnL1 ({ax})", float("nan"))})
+    lo, hi = 1.0 / 16.0, 4.0
+    def feasible_at(k):
+        return variance_limits(G, noise, ctrl, lim(k)).feasible
+
+    if feasible_at(lo):
+        need = lo          # at most this: reported as the bracket's end
+    elif feasible_at(hi):
+        while hi / lo > 1.005:
+            mid = math.sqrt(lo * hi)
+            lo, hi = (lo, mid) if feasible_at(mid) else (mid, hi)
+        need = hi
+    else:
+        need = math.inf
+    rows.append({"question": "least common RmsAcG1 Level 1/2 boundary for all in Level 1 [x recipe's]",
+                 "signal": "", "feasible": need < math.inf, "certificate": float("nan"), "value": need,
+                 "level12": float("nan"), "optimized": float("nan")})
+    return pd.DataFrame(rows), dual
+
+
 def saturation_check(arch, params, specs, seconds=SAT_SECONDS, dt=SAT_DT, seed=SAT_SEED, scales=SAT_SCALES):
     """The design in the time domain with its 10 % SAS authority (:func:`heliship.design.simulation.simulate`).
 
@@ -484,6 +556,11 @@ def run(wod=30, out="out/sas_30kt", smoke=False, config=CONFIG, verbose=1, max_i
 
     sat = saturation_check(mod, params, specs)
     sat.to_csv(out / "saturation.csv", index=False)
+    t0 = time.perf_counter()
+    lims, lims_dual = performance_limits(P, wod, specs, {k: float(r.value) for k, r in res_o.items()
+                                                         if k.startswith(("RmsAcG1", "DisRnL1"))})
+    t_lims = time.perf_counter() - t0
+    lims.to_csv(out / "limits.csv", index=False)
 
     hq_figure(specs, res_b, res_o, out / "hq_windows.png",
               f"UH-60A {SPEED_KT:.0f} kt, {wod:g} deg WOD, {size['states']}-state model: baseline | optimised SAS",
@@ -520,6 +597,9 @@ def run(wod=30, out="out/sas_30kt", smoke=False, config=CONFIG, verbose=1, max_i
         "disrnl1": {r["axis"]: {k: v for k, v in r.items() if k != "axis"} for r in dis_rows},
         "disrnl1_baseline_level_by_frequency_integral": dis_levels,
         "yaw_tradeoff": yaw_summary,
+        "performance_limits": {"rows": lims.to_dict("records"), "all_level1_dual": lims_dual, "seconds": t_lims,
+                               "note": ("full-information H2 duality (heliship.design.limits): every causal "
+                                        "controller of the three SAS commands, all states measured, no saturation")},
         "saturation": {"dt_s": SAT_DT, "seconds": SAT_SECONDS, "seed": SAT_SEED,
                        "rows": sat.to_dict("records")},
         "parameters": params,
