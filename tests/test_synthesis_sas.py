@@ -253,3 +253,22 @@ def test_full_size_0deg_wod_every_spec_level1(recipe, tmp_path):
     check_limits(tmp_path, summary, table)
     lim = pd.read_csv(tmp_path / "limits.csv")
     assert lim.iloc[0]["feasible"] and lim.iloc[-1]["value"] < 1.0
+
+
+@pytest.mark.slow
+def test_full_size_actuator_soft(recipe, tmp_path):
+    # every SAS command RMS held in Level 1 (README "RmsAcG1 held in Level 1"): every spec but yaw
+    # DisRnL1 reaches Level 1, and yaw DisRnL1 cannot beat the full-information floor of limits.csv
+    # (the design meets the other five limits, so check_limits applies the bound to it)
+    assert recipe.main(["--actuator-priority", "soft", "-o", str(tmp_path), "-q"]) == 0
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    table = pd.read_csv(tmp_path / "specs.csv")
+    assert summary["actuator_priority"] == "soft" and summary["feasible"]
+    o = table[table.design == "optimized"].set_index(["spec", "channel"])
+    assert (o[o.index != ("DisRnL1", "yaw")]["level"] == 1).all()
+    assert summary["closed_loop"]["optimized"]["max_real_part"] < 0
+    check_limits(tmp_path, summary, table)
+    lim = pd.read_csv(tmp_path / "limits.csv").set_index("signal")
+    floor = lim.loc["DisRnL1 (yaw)", "value"]
+    assert floor == pytest.approx(2.36, abs=0.05)                     # measured, 24-state
+    assert float(o.loc[("DisRnL1", "yaw"), "value"]) >= floor       # measured 5.98

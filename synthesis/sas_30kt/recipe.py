@@ -240,6 +240,7 @@ def make_specs(cfg, bnd=None) -> list:
                                weight=float(d["disrn_weight"]), boundaries=bnd))
     for ax, (_, cmd) in AXES.items():
         specs.append(S.RmsAcG1(ax, variant="sas", input=list(NOISES), output=cmd,
+                               priority=d.get("actuator_priority", "objective"),
                                weight=float(d["actuator_weight"]), boundaries=bnd))
     return specs
 
@@ -479,8 +480,13 @@ def _value_str(v):
     return "(" + ", ".join(f"{x:.6g}" for x in v) + ")" if isinstance(v, tuple) else f"{v:.6g}"
 
 
-def run(wod=30, out="out/sas_30kt", smoke=False, config=CONFIG, verbose=1, max_iter=None, fd_gradients=False):
-    """Build, evaluate, optimise, verify and write every file; returns the summary dict."""
+def run(wod=30, out="out/sas_30kt", smoke=False, config=CONFIG, verbose=1, max_iter=None, fd_gradients=False,
+        actuator_priority=None):
+    """Build, evaluate, optimise, verify and write every file; returns the summary dict.
+
+    ``actuator_priority`` (``"objective"`` or ``"soft"``) overrides the TOML's RmsAcG1 priority:
+    ``"soft"`` holds every SAS command RMS in Level 1 as a constraint (phase 2 on).
+    """
     t_start = time.perf_counter()
     size = dict(SMOKE if smoke else FULL)
     if max_iter is not None:
@@ -489,6 +495,10 @@ def run(wod=30, out="out/sas_30kt", smoke=False, config=CONFIG, verbose=1, max_i
     out.mkdir(parents=True, exist_ok=True)
     cfg = load_config(config)
     d = cfg["design"]
+    if actuator_priority is not None:
+        if actuator_priority not in ("objective", "soft"):
+            raise ValueError(f"actuator_priority: must be 'objective' or 'soft', got {actuator_priority!r}")
+        d["actuator_priority"] = actuator_priority
     zero_tol = float(d["eig_zero_tol"])
     P_full, tr = U.plant(SPEED_KT, size["states"], outputs=OUTPUTS)
     P, dropped = drop_heading(P_full)
@@ -577,6 +587,7 @@ def run(wod=30, out="out/sas_30kt", smoke=False, config=CONFIG, verbose=1, max_i
     cons = to.priority.isin(["hard", "soft"])
     summary = {
         "speed_kt": SPEED_KT, "wod_deg": wod, "states": size["states"], "smoke": bool(smoke),
+        "actuator_priority": d.get("actuator_priority", "objective"),
         "gradients": "finite-difference" if fd_gradients else "exact",
         "feasible": bool((to.loc[cons, "normalised"] <= 0).all()),
         "margin": result.margin, "margin_met": bool((to.loc[cons, "normalised"] <= -result.margin + 1e-6).all()),
@@ -623,10 +634,14 @@ def main(argv=None):
     ap.add_argument("--smoke", action="store_true", help="8-state model, 20 iterations per phase (CI, < 60 s)")
     ap.add_argument("--max-iter", type=int, default=None, help="IPOPT iterations per phase")
     ap.add_argument("--config", default=str(CONFIG), help="recipe TOML (parameters, boundaries)")
+    ap.add_argument("--actuator-priority", choices=["objective", "soft"], default=None,
+                    help="RmsAcG1 priority (default: the TOML's, a summed objective); 'soft' holds every SAS "
+                         "command RMS in Level 1")
     ap.add_argument("-q", "--quiet", action="store_true")
     a = ap.parse_args(argv)
     wod = int(a.wod) if float(a.wod).is_integer() else a.wod
-    run(wod=wod, out=a.out, smoke=a.smoke, config=a.config, verbose=0 if a.quiet else 1, max_iter=a.max_iter)
+    run(wod=wod, out=a.out, smoke=a.smoke, config=a.config, verbose=0 if a.quiet else 1, max_iter=a.max_iter,
+        actuator_priority=a.actuator_priority)
     return 0
 
 
