@@ -154,6 +154,11 @@ def test_smoke_criteria(recipe, smoke):
     yaw = lim[lim.signal == "RmsAcG1 (yaw)"].iloc[0]
     assert yaw["feasible"] and yaw["value"] == pytest.approx(76.4, abs=1.0)
     assert lim.iloc[-1]["value"] == pytest.approx(1.52, abs=0.02)
+    # with only the RmsAcG1 limits the yaw floor (2.03) is above the baseline's pitch integral, which
+    # pitch/yaw DisRnL1 boundaries must put in Level 3 (seed sec. 5.3; full-size values in the slow test)
+    only = lim[lim.question.str.contains("only the three RmsAcG1") & (lim.signal == "DisRnL1 (yaw)")].iloc[0]
+    assert only["value"] == pytest.approx(2.03, abs=0.05)
+    assert only["value"] > summary["disrnl1"]["pitch"]["baseline_integral"]
 
 
 def check_limits(out, summary, table):
@@ -165,7 +170,7 @@ def check_limits(out, summary, table):
     # weights of the first row, sum w v(SAS) >= sum w v(full-information point) = J*(w)
     sig = {"p": ("DisRnL1", "roll"), "q": ("DisRnL1", "pitch"), "r": ("DisRnL1", "yaw"),
            "rsas": ("RmsAcG1", "roll"), "psas": ("RmsAcG1", "pitch"), "ysas": ("RmsAcG1", "yaw")}
-    rows = lim[lim.signal.notna()].set_index("signal")["optimized"]
+    rows = lim[lim.signal.notna()].drop_duplicates("signal").set_index("signal")["optimized"]
     full = {k: float(rows[f"{sp[0]} ({sp[1]})"]) for k, sp in sig.items()}  # full precision (specs.csv is rounded)
     var = {k: full[k] / math.pi if sp[0] == "DisRnL1" else full[k] ** 2 for k, sp in sig.items()}
     dual = summary["performance_limits"]["all_level1_dual"]
@@ -178,7 +183,8 @@ def check_limits(out, summary, table):
     for _, r in lim[lim.question.str.startswith("least") & lim.signal.notna()].iterrows():
         name, ch = r.signal.split(" (")
         me = next(k for k, v in sig.items() if v == (name, ch.rstrip(")")))
-        others_met = all(var[k] <= lv[k] * (1 + 1e-9) for k in sig if k != me)
+        held = ("rsas", "psas", "ysas") if "only the three RmsAcG1" in r.question else tuple(sig)
+        others_met = all(var[k] <= lv[k] * (1 + 1e-9) for k in held if k != me)
         if others_met and r.feasible:
             assert r.optimized >= r.value * (1 - 1e-6), r
         assert r.optimized == pytest.approx(opt[(name, ch.rstrip(")"))], rel=1e-5)  # specs.csv: 6 digits
@@ -235,6 +241,12 @@ def test_full_size_acceptance(recipe, full):
     yaw = lim[lim.signal == "RmsAcG1 (yaw)"].iloc[0]
     assert yaw["value"] == pytest.approx(76.7, abs=1.0) and yaw["optimized"] > yaw["value"]
     assert lim.iloc[-1]["value"] == pytest.approx(1.53, abs=0.02)
+    # with only the RmsAcG1 limits, yaw DisRnL1 cannot go below 1.97 (measured): above the baseline's
+    # pitch integral (1.48), which the seed's Levels put in Level 3. So no DisRnL1 boundaries shared
+    # by pitch and yaw (seed sec. 5.3) can give the baseline pitch Level 3 and this yaw Level 1
+    only = lim[lim.question.str.contains("only the three RmsAcG1") & (lim.signal == "DisRnL1 (yaw)")].iloc[0]
+    assert only["value"] == pytest.approx(1.97, abs=0.05)
+    assert only["value"] > summary["disrnl1"]["pitch"]["baseline_integral"]
 
 
 @pytest.mark.slow
@@ -268,7 +280,7 @@ def test_full_size_actuator_soft(recipe, tmp_path):
     assert (o[o.index != ("DisRnL1", "yaw")]["level"] == 1).all()
     assert summary["closed_loop"]["optimized"]["max_real_part"] < 0
     check_limits(tmp_path, summary, table)
-    lim = pd.read_csv(tmp_path / "limits.csv").set_index("signal")
-    floor = lim.loc["DisRnL1 (yaw)", "value"]
+    lim = pd.read_csv(tmp_path / "limits.csv")
+    floor = lim[lim.question.str.contains("other five") & (lim.signal == "DisRnL1 (yaw)")]["value"].iloc[0]
     assert floor == pytest.approx(2.36, abs=0.05)                     # measured, 24-state
     assert float(o.loc[("DisRnL1", "yaw"), "value"]) >= floor       # measured 5.98

@@ -56,7 +56,8 @@ Files written to ``-o DIR`` (default ``out/sas_30kt``):
     What no controller can beat (:func:`performance_limits`): whether every DisRnL1 and RmsAcG1
     can be in Level 1 at once for any controller of the three SAS commands that measures every
     state, with the infeasibility certificate; the least RMS of each SAS command with the other
-    five in Level 1, and of each DisRnL1; the least common RmsAcG1 boundary that would allow all six.
+    five in Level 1, and of each DisRnL1 (also with only the RmsAcG1 limits); the least common
+    RmsAcG1 boundary that would allow all six.
 ``hq_windows.png``
     HQ windows like the seed's Figs. 5.21-5.22, baseline (left) and optimised (right).
 ``summary.json``
@@ -335,7 +336,8 @@ def performance_limits(P, wod, specs, optimized=None):
     a superset of every SAS of this recipe. The limits are the Level 1/2 boundaries of DisRnL1
     (value = pi x variance) and RmsAcG1 (RMS). Rows: whether all six can be in Level 1 at once
     (with the infeasibility certificate), the least RMS of each SAS command with the other five in
-    Level 1, the least DisRnL1 of each axis with the other five in Level 1, and the least common
+    Level 1, the least DisRnL1 of each axis with the other five in Level 1 and with only the three
+    RmsAcG1 limits (whatever the DisRnL1 boundaries of the other axes), and the least common
     RmsAcG1 Level 1/2 boundary (a factor on the recipe's) for which all six can be in Level 1
     (bisection to 0.5 % between 1/16 and 4). ``optimized`` (spec label -> value of the optimised design)
     is quoted beside. Returns ``(table, dual)``: ``dual`` holds the weights, limits and LQR-point
@@ -373,6 +375,14 @@ def performance_limits(P, wod, specs, optimized=None):
         rows.append({"question": "least DisRnL1 with the other five in Level 1", "signal": f"DisRnL1 ({ax})",
                      "feasible": rb.feasible, "certificate": rb.certificate,
                      "value": math.pi * max(rb.bound, 0.0) if rb.feasible else math.inf, "level12": dis[rate],
+                     "optimized": float("nan") if optimized is None else optimized.get(f"DisRnL1 ({ax})", float("nan"))})
+    rms_only = {k: v ** 2 for k, v in rms.items()}
+    for ax in AXES:
+        rate = AXES[ax][0]
+        rb = variance_limits(G, noise, ctrl, rms_only, objective=rate)
+        rows.append({"question": "least DisRnL1 with only the three RmsAcG1 in Level 1", "signal": f"DisRnL1 ({ax})",
+                     "feasible": rb.feasible, "certificate": rb.certificate,
+                     "value": math.pi * rb.bound if rb.feasible else math.inf, "level12": dis[rate],
                      "optimized": float("nan") if optimized is None else optimized.get(f"DisRnL1 ({ax})", float("nan"))})
     lo, hi = 1.0 / 16.0, 4.0
     def feasible_at(k):
