@@ -37,6 +37,7 @@ def test_scalar_bounds_match_closed_form(a, rho):
     assert r.feasible
     assert r.bound == pytest.approx(vx, rel=1e-9)        # closed form above
     assert r.point["u"] <= vu * (1 + 1e-6) and abs(r.gap) < 1e-7 * vx  # achieved: the bound is tight
+    assert r.converged
     e = variance_limits(scalar(a, b), ["n"], ["u"], {"x": vx}, objective="u")
     assert e.bound == pytest.approx(vu, rel=1e-7)        # least effort for that variance of x
 
@@ -95,6 +96,7 @@ def test_weak_duality_against_output_feedback(seed):
     assert r.feasible
     assert r.bound <= var["y1"] * (1 + 1e-9)
     assert r.gap == r.gap and abs(r.gap) <= 1e-4 * r.point["y1"]  # the default tol
+    assert r.converged
     # weak duality at the returned weights: sum w v(controller) >= J*(w) = sum w v(point)
     w = r.weights
     assert sum(w[k] * var[k] for k in w) >= sum(w[k] * r.point[k] for k in w) * (1 - 1e-9)

@@ -81,6 +81,9 @@ class VarianceLimits:
     gap : float
         ``point[objective] - bound`` when ``point`` meets every limit to ``tol`` (else nan): how far
         the bound is from an achieved design.
+    converged : bool
+        The bound is tight: ``point`` meets every limit to ``tol`` and ``|gap| <= tol`` relative
+        (for the feasibility question: the dual solver's own flag).
     """
 
     objective: object
@@ -295,7 +298,11 @@ def variance_limits(sys, noise, controls, limits, objective=None, *, intensity=1
     b = max(float(Jb - w[:nl] @ t), 0.0)  # a variance: 0 is always a valid bound (solver round-off goes below)
     met = bool(np.all(v[:nl] <= t * (1.0 + tol)))
     stats.update({"bound_iterations": int(rb.nit), "bound_message": str(rb.message)})
-    return result(True, certificate, b, w, gap=float(v[-1] - b) if met else math.nan,
-                  iterations=int(rf.nit) + int(rb.nit), converged=bool(rb.success) and met, stats=stats,
+    gap = float(v[-1] - b) if met else math.nan
+    # converged: an achieved point whose objective is within tol of the bound (L-BFGS-B may stop on a
+    # line-search failure at round-off level, so its own flag is not the test)
+    tight = met and abs(gap) <= tol * max(v[-1], 1e-6 * scale)
+    return result(True, certificate, b, w, gap=gap,
+                  iterations=int(rf.nit) + int(rb.nit), converged=bool(tight), stats=stats,
                   message="" if met else ("the final full-information point does not meet every limit to tol: "
                                           "the bound is valid but may not be tight"))
