@@ -143,7 +143,7 @@ class _Problem:
             raise ConfigurationError(f"intensity: must be finite and > 0, got {intensity!r}")
         self.A, self.Bw, self.Bu = A, B[:, iw] * np.sqrt(inten), B[:, iu]
         n, m = A.shape[0], len(iu)
-        self.rows_c, self.rows_d = [], []
+        rows_c, rows_d = [], []
         for s in signals:
             if s in controls:
                 c, d = np.zeros(n), np.eye(m)[controls.index(s)]
@@ -154,9 +154,9 @@ class _Problem:
                 c, d = C[k], D[k, iu]
             else:
                 raise ConfigurationError(f"signal {s!r}: not an output ({outs}) nor a control ({controls})")
-            self.rows_c.append(c)
-            self.rows_d.append(d)
-        self.Cs, self.Ds = np.array(self.rows_c).reshape(len(signals), n), np.array(self.rows_d).reshape(len(signals), m)
+            rows_c.append(c)
+            rows_d.append(d)
+        self.Cs, self.Ds = np.array(rows_c).reshape(len(signals), n), np.array(rows_d).reshape(len(signals), m)
         self.evaluations = 0
 
     def solve(self, w):

@@ -357,37 +357,32 @@ def performance_limits(P, wod, specs, optimized=None):
         d.pop(drop, None)
         return d
 
+    optimized = optimized or {}
     rows = []
+
+    def row(question, label, res, value, level12):
+        rows.append({"question": question, "signal": label, "feasible": res.feasible, "certificate": res.certificate,
+                     "value": value if res.feasible else math.inf, "level12": level12,
+                     "optimized": optimized.get(label, float("nan"))})
+
     r = variance_limits(G, noise, ctrl, lim())
     dual = {"weights": r.weights, "variances_at_point": r.point, "limits": r.limits, "certificate": r.certificate}
-    rows.append({"question": "all DisRnL1 and RmsAcG1 in Level 1", "signal": "", "feasible": r.feasible,
-                 "certificate": r.certificate, "value": float("nan"), "level12": float("nan"),
-                 "optimized": float("nan")})
+    row("all DisRnL1 and RmsAcG1 in Level 1", "", r, float("nan"), float("nan"))
     for ax, c in zip(AXES, ctrl):
         rb = variance_limits(G, noise, ctrl, lim(drop=c), objective=c)
-        rows.append({"question": "least RmsAcG1 with the other five in Level 1", "signal": f"RmsAcG1 ({ax})",
-                     "feasible": rb.feasible, "certificate": rb.certificate,
-                     "value": math.sqrt(max(rb.bound, 0.0)) if rb.feasible else math.inf, "level12": rms[c],
-                     "optimized": float("nan") if optimized is None else optimized[f"RmsAcG1 ({ax})"]})
-    for ax in AXES:
-        rate = AXES[ax][0]
-        rb = variance_limits(G, noise, ctrl, lim(drop=rate), objective=rate)
-        rows.append({"question": "least DisRnL1 with the other five in Level 1", "signal": f"DisRnL1 ({ax})",
-                     "feasible": rb.feasible, "certificate": rb.certificate,
-                     "value": math.pi * max(rb.bound, 0.0) if rb.feasible else math.inf, "level12": dis[rate],
-                     "optimized": float("nan") if optimized is None else optimized.get(f"DisRnL1 ({ax})", float("nan"))})
+        row("least RmsAcG1 with the other five in Level 1", f"RmsAcG1 ({ax})", rb, math.sqrt(rb.bound), rms[c])
     rms_only = {k: v ** 2 for k, v in rms.items()}
-    for ax in AXES:
-        rate = AXES[ax][0]
-        rb = variance_limits(G, noise, ctrl, rms_only, objective=rate)
-        rows.append({"question": "least DisRnL1 with only the three RmsAcG1 in Level 1", "signal": f"DisRnL1 ({ax})",
-                     "feasible": rb.feasible, "certificate": rb.certificate,
-                     "value": math.pi * rb.bound if rb.feasible else math.inf, "level12": dis[rate],
-                     "optimized": float("nan") if optimized is None else optimized.get(f"DisRnL1 ({ax})", float("nan"))})
-    lo, hi = 1.0 / 16.0, 4.0
+    for question, base in (("least DisRnL1 with the other five in Level 1", None),
+                           ("least DisRnL1 with only the three RmsAcG1 in Level 1", rms_only)):
+        for ax in AXES:
+            rate = AXES[ax][0]
+            rb = variance_limits(G, noise, ctrl, lim(drop=rate) if base is None else base, objective=rate)
+            row(question, f"DisRnL1 ({ax})", rb, math.pi * rb.bound, dis[rate])
+
     def feasible_at(k):
         return variance_limits(G, noise, ctrl, lim(k)).feasible
 
+    lo, hi = 1.0 / 16.0, 4.0
     if feasible_at(lo):
         need = lo          # at most this: reported as the bracket's end
     elif feasible_at(hi):
