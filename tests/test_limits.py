@@ -1,4 +1,4 @@
-"""Full-information variance limits (heliship.design.limits): analytic cases, weak duality, errors.
+"""Full-information variance limits (heliship.design.limits): analytic cases, weak duality, the LMI, errors.
 
 The scalar plant x' = a x + b u + n (unit two-sided white noise n) has the LQR solution in closed
 form: for the cost x^2 + rho u^2 the closed-loop pole is -s, s = sqrt(a^2 + b^2 / rho), so
@@ -123,3 +123,50 @@ def test_errors_name_the_field():
         variance_limits(direct, ["n"], ["u"], {"u": 1.0, "x": 1.0})
     with pytest.raises(ConfigurationError, match="one role"):
         variance_limits(sys, ["n"], ["u"], {"u": 1.0, "x": 1.0}, objective="x")
+
+
+def lmi_least_variance(plant, noise, controls, limits, objective):
+    """The same question as a convex state-feedback H2 problem (cvxpy + Clarabel), for cross-checking.
+
+    Variables P > 0 and Y = K P; A P + P A' + Bu Y + Y' Bu' + Bw Bw' <= 0 makes P an upper bound of
+    the closed-loop covariance, and var(c x + d u) = (c P + d Y) P^-1 (c P + d Y)' <= t is a Schur
+    complement (standard H2 LMI; the minimum over it equals the full-information optimum).
+    """
+    cp = pytest.importorskip("cvxpy")
+    A, B, C, D = plant.A, plant.B, plant.C, plant.D
+    ins, outs = list(plant.input_labels), list(plant.output_labels)
+    Bw = B[:, [ins.index(k) for k in noise]]
+    Bu = B[:, [ins.index(k) for k in controls]]
+    n, m = A.shape[0], Bu.shape[1]
+    P = cp.Variable((n, n), symmetric=True)
+    Y = cp.Variable((m, n))
+    s = cp.Variable()
+
+    def row(name):
+        if name in controls:
+            return Y[controls.index(name), :]
+        k = outs.index(name)
+        return C[k] @ P + D[k, [ins.index(c) for c in controls]] @ Y
+
+    def bounded(name, t):
+        r = cp.reshape(row(name), (1, n), order="C")
+        return cp.bmat([[cp.reshape(t, (1, 1), order="C"), r], [r.T, P]]) >> 0
+
+    lyap = A @ P + P @ A.T + Bu @ Y + Y.T @ Bu.T + Bw @ Bw.T
+    cons = [P >> 1e-9 * np.eye(n), (lyap + lyap.T) / 2 << 0, bounded(objective, s)]
+    cons += [bounded(k, t) for k, t in limits.items()]
+    prob = cp.Problem(cp.Minimize(s), cons)
+    prob.solve(solver="CLARABEL")
+    return prob.status, float(s.value) if s.value is not None else math.nan
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_bound_equals_convex_state_feedback_optimum(seed):
+    # an independent route to the same number: the H2 LMI over state feedback (strong duality makes
+    # the dual bound tight); measured agreement 5e-8 to 3e-7 relative, 1e-5 allowed
+    plant, var = random_case(seed, n=4)
+    lim = {k: var[k] for k in ("y2", "y3", "u1", "u2")}
+    r = variance_limits(plant, ["n1", "n2"], ["u1", "u2"], lim, objective="y1")
+    status, best = lmi_least_variance(plant, ["n1", "n2"], ["u1", "u2"], lim, "y1")
+    assert status == "optimal"
+    assert r.bound == pytest.approx(best, rel=1e-5)
