@@ -179,7 +179,7 @@ def check_limits(out, summary, table):
     assert sum(w[k] * var[k] for k in w) >= sum(w[k] * dual["variances_at_point"][k] for k in w) * (1 - 1e-9)
     # every "least" value is a lower bound for any design meeting the other five limits; where the
     # optimised design meets them, it must not beat the bound
-    lv = {k: (dual["limits"][k]) for k in sig}
+    lv = dual["limits"]
     for _, r in lim[lim.question.str.startswith("least") & lim.signal.notna()].iterrows():
         name, ch = r.signal.split(" (")
         me = next(k for k, v in sig.items() if v == (name, ch.rstrip(")")))

@@ -242,8 +242,8 @@ def variance_limits(sys, noise, controls, limits, objective=None, *, intensity=1
     nl = len(lim_names)
     states = list(sys.state_labels)
 
-    def result(feasible, certificate, bound, w, **kw):
-        _, v, K = prob.solve(w)
+    def result(feasible, certificate, bound, w, sol=None, **kw):
+        _, v, K = prob.solve(w) if sol is None else sol
         return VarianceLimits(objective, feasible, certificate, bound, dict(zip(signals, map(float, v))),
                               dict(zip(signals, map(float, w))), limits, K, states,
                               stats={**kw.pop("stats", {}), "evaluations": prob.evaluations}, **kw)
@@ -294,7 +294,8 @@ def variance_limits(sys, noise, controls, limits, objective=None, *, intensity=1
     rb = scipy.optimize.minimize(bound, np.ones(nl), jac=True, method="L-BFGS-B", bounds=[(Y_MIN, Y_MAX)] * nl,
                                  options={"maxiter": max_iter, "ftol": 1e-15, "gtol": 1e-12})
     w = np.concatenate([rb.x * scale / t, [1.0]])
-    Jb, v, _ = prob.solve(w)
+    sol = prob.solve(w)
+    Jb, v, _ = sol
     b = max(float(Jb - w[:nl] @ t), 0.0)  # a variance: 0 is always a valid bound (solver round-off goes below)
     met = bool(np.all(v[:nl] <= t * (1.0 + tol)))
     stats.update({"bound_iterations": int(rb.nit), "bound_message": str(rb.message)})
@@ -302,7 +303,7 @@ def variance_limits(sys, noise, controls, limits, objective=None, *, intensity=1
     # converged: an achieved point whose objective is within tol of the bound (L-BFGS-B may stop on a
     # line-search failure at round-off level, so its own flag is not the test)
     tight = met and abs(gap) <= tol * max(v[-1], 1e-6 * scale)
-    return result(True, certificate, b, w, gap=gap,
+    return result(True, certificate, b, w, sol, gap=gap,
                   iterations=int(rf.nit) + int(rb.nit), converged=bool(tight), stats=stats,
                   message="" if met else ("the final full-information point does not meet every limit to tol: "
                                           "the bound is valid but may not be tight"))
