@@ -26,6 +26,19 @@ turbulence
     over ``T_e`` (default 60 s). The rms is shaped in space by an envelope
     ``a_free + a_shear S + a_wake W`` (S, W: shear-layer and wake shapes in [0, 1]) normalised
     to 1 at the calibration point (spot 8, 17 ft above deck).
+coherent part
+    Frozen turbulence ties the gradients over the rotor disc to the velocity it carries: at
+    1 rad/s the along-wind gradient of a convected vertical gust is ``omega / V`` times the gust
+    itself. The seed's Table 5.1 pitch and roll gusts (``H_q``, ``H_p``) are far below that
+    (18-19 dB at 0 deg WOD, 10-11 dB at 30 deg for the frozen field calibrated in u, v, w
+    alone): most of the vertical gust over the spot moves the whole disc at once, as the
+    coherent shedding of the island and the deck edge does. So a fraction ``f_c`` of the
+    variance of component c (``coherent_c`` in the data) is one time series applied to every
+    point (times the envelope, not convected); the frozen turbulence keeps ``1 - f_c``. The
+    series has the one-dimensional von Karman spectrum of the box along the wind and the same
+    ``sigma_c G_c``, so the calibration of ``sigma_c`` and ``G_c`` works on the sum. ``f_w`` is
+    calibrated so that the disc-fitted p and q match Table 5.1 on average over 0.4-10 rad/s;
+    u and v are frozen only (their r is what von Karman turbulence gives).
 
 All parameters are data in ``models/airwake/synthetic.toml`` (with their calibration notes);
 the generator is deterministic for a given ``seed``.
@@ -37,7 +50,7 @@ disc; :func:`compare_to_filters` compares their PSDs with the Table 5.1 filters.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 from typing import Mapping
@@ -123,6 +136,10 @@ class SyntheticCase:
         Nodes of the spectral correction [rad/s].
     correction_db : Mapping[str, numpy.ndarray]
         Gain of the correction at the nodes, per component [dB of PSD].
+    coherent : Mapping[str, float]
+        Per component, the fraction of the turbulence variance at the calibration point that is
+        spatially coherent (the same at every point, scaled by the envelope, not convected);
+        the rest is the frozen convected turbulence. Missing components: 0.
     """
 
     wod_deg: float
@@ -131,6 +148,7 @@ class SyntheticCase:
     envelope: Mapping[str, float]
     correction_omega: np.ndarray
     correction_db: Mapping[str, np.ndarray]
+    coherent: Mapping[str, float] = field(default_factory=lambda: MappingProxyType({}))
 
     def correction_gain(self, component: str, omega) -> np.ndarray:
         """Amplitude gain ``G_c(omega)`` (held constant outside the nodes)."""
@@ -247,6 +265,13 @@ def load_synthetic_model(path: str | Path | None = None) -> SyntheticModel:
             if vals.shape != omega.shape or not np.all(np.isfinite(vals)):
                 raise ModelDataError(f"expected {omega.size} finite values [dB]", key=f"{where}.correction.{comp}_db", path=p)
             corr[comp] = vals
+        coherent = {}
+        for comp in _COMPONENTS:
+            if f"coherent_{comp}" in c:
+                fc = _num(d, f"{where}.coherent_{comp}", "1", p, nonneg=True)
+                if fc >= 1.0:
+                    raise ModelDataError(f"expected a fraction in [0, 1), got {fc}", key=f"{where}.coherent_{comp}", path=p)
+                coherent[comp] = fc
         cases[wod] = SyntheticCase(
             wod_deg=wod,
             length_scale=_num(d, f"{where}.length_scale", "ft", p, positive=True),
@@ -255,6 +280,7 @@ def load_synthetic_model(path: str | Path | None = None) -> SyntheticModel:
                                        for k in ("free", "shear", "wake")}),
             correction_omega=omega,
             correction_db=MappingProxyType(corr),
+            coherent=MappingProxyType(coherent),
         )
     if not cases:
         raise ModelDataError("at least one calibrated case is required", key="cases", path=p)
@@ -485,6 +511,47 @@ def _turbulence_box(shape, spacing, case: SyntheticCase, wod_deg: float, correct
     return np.ascontiguousarray(np.moveaxis(box, 0, -1))
 
 
+def _coherent_line(n1: int, spacing: float, case: SyntheticCase, wod_deg: float, correction_speed: float,
+                   rng: np.random.Generator) -> np.ndarray:
+    """The coherent part's pattern on a periodic line along the wind, shape (n1, 3), ship components.
+
+    Each wind-axis component is the one-dimensional von Karman spectrum of the box's
+    turbulence along the wind (longitudinal ``(1 + (a k)^2)^(-5/6)`` for the along-wind
+    component, transverse ``(1 + 8/3 (a k)^2) (1 + (a k)^2)^(-11/6)`` for the cross-wind and
+    vertical ones, ``a = 1.339 L``) at unit variance; then rotated to ship components and scaled
+    by ``sigma_c G_c(|k| V_c)`` as the box is. Sampled at ``-V t`` it is the time series the
+    frozen turbulence would give at one point, but applied to every point at once.
+    """
+    k = (2 * np.pi * scipy.fft.rfftfreq(n1, spacing))
+    ak2 = (1.339 * case.length_scale * k) ** 2
+    shapes = (1.0 / (1.0 + ak2) ** (5.0 / 6.0),
+              (1.0 + 8.0 / 3.0 * ak2) / (1.0 + ak2) ** (11.0 / 6.0),
+              (1.0 + 8.0 / 3.0 * ak2) / (1.0 + ak2) ** (11.0 / 6.0))
+    wind = []
+    for psd in shapes:
+        amp = np.sqrt(psd)
+        amp[0] = 0.0
+        spec = amp * (rng.standard_normal(k.size) + 1j * rng.standard_normal(k.size))
+        line = scipy.fft.irfft(spec, n=n1)
+        wind.append(line / np.std(line))
+    d, n = _wind_axes(wod_deg)
+    ship = [d[0] * wind[0] + n[0] * wind[1], d[1] * wind[0] + n[1] * wind[1], wind[2]]
+    omega = np.abs(k) * correction_speed
+    out = np.empty((n1, 3))
+    for i, comp in enumerate(_COMPONENTS):
+        spec = scipy.fft.rfft(ship[i]) * case.sigma[comp] * case.correction_gain(comp, omega)
+        out[:, i] = scipy.fft.irfft(spec, n=n1)
+    return out
+
+
+def _sample_line(line: np.ndarray, f1: np.ndarray) -> np.ndarray:
+    """Periodic linear interpolation of a (n1, 3) line at fractional indices ``f1`` (m,) -> (m, 3)."""
+    n1 = line.shape[0]
+    i1 = np.floor(f1).astype(np.int64)
+    a = (f1 - i1)[:, None]
+    return (1.0 - a) * line[i1 % n1] + a * line[(i1 + 1) % n1]
+
+
 def _sample_boxes(boxes, f1: np.ndarray, f2: np.ndarray, f3: np.ndarray) -> list:
     """Sample periodic (N1, N2, N3, 3) boxes of one shape at fractional indices, trilinearly.
 
@@ -600,6 +667,12 @@ def generate_airwake(wod_deg: float = 30.0, *, grid: str | GridSpec = "default",
     shape, h = _box_shape(extent, c["t"][-1], V, case.length_scale, model)
     rng = np.random.default_rng(seed)
     boxes = [_turbulence_box(shape, h, case, wod_deg, model.wind_speed, rng) for _ in range(2 if evolve else 1)]
+    frac = np.array([float(case.coherent.get(comp, 0.0)) for comp in _COMPONENTS])
+    coherent = None
+    if np.any(frac > 0):
+        line = _coherent_line(shape[0], h[0], case, wod_deg, model.wind_speed, rng)
+        coherent = _sample_line(line, -V * c["t"] / h[0]) * np.sqrt(frac)[None, :]     # (nt, 3)
+    keep = np.sqrt(1.0 - frac)
     nt = c["t"].size
     out = np.empty((nt, pts.shape[0], 3), dtype=np.float32)
     f2 = eta / h[1]
@@ -614,10 +687,12 @@ def generate_airwake(wod_deg: float = 30.0, *, grid: str | GridSpec = "default",
             cos, sin = np.cos(theta)[:, None], np.sin(theta)[:, None]
         for k in range(3):   # component by component: the same operations as on (m, n, 3) arrays
             turb = cos * sampled[0][k] + sin * sampled[1][k] if evolve else sampled[0][k]
+            if coherent is not None:
+                turb = keep[k] * turb + coherent[j0:j0 + chunk, k][:, None]
             out[j0:j0 + chunk, :, k] = mf.velocity[None, :, k] + scale[None, :] * turb
     out = out.reshape(nt, spec.nx, spec.ny, spec.nz, 3)
     source = (f"heliship.airwake.generator (synthetic, not CFD): seed={seed}, L={case.length_scale:g} ft, "
-              f"sigma={dict(case.sigma)}, evolve={evolve}, box={shape} at {h.tolist()} ft, model={model.path}")
+              f"sigma={dict(case.sigma)}, coherent={dict(case.coherent)}, evolve={evolve}, box={shape} at {h.tolist()} ft, model={model.path}")
     return AirwakeField.from_arrays(c["x"], c["y"], c["z"], c["t"], out[..., 0], out[..., 1], out[..., 2],
                                     wod_deg=wod_deg, wind_speed=V, ship="lha", source=source)
 

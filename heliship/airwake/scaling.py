@@ -14,7 +14,7 @@ speed
 azimuth
     A calibrated case's turbulence is divided by its rms envelope at the calibration point
     (``a_free + a_shear S + a_wake W`` with the shapes of that WOD), giving a per-unit level;
-    ``log sigma``, the correction in dB, ``L`` and the envelope weights are interpolated linearly
+    ``log sigma``, the correction in dB, ``L``, the coherent fractions and the envelope weights are interpolated linearly
     in ``|WOD|`` between calibrated angles and held beyond the last one; the envelope of the new
     WOD at the calibration point multiplies the level back. So how the rms at the spot changes
     with azimuth comes from the mean-flow geometry (the island wake reaches spot 8 with the wind
@@ -156,7 +156,9 @@ def scaled_case(model, wod_deg: float, wind_speed: float, reference_envelope, sc
     for c in comps:
         rows = np.array([np.interp(logw, np.log(cs.correction_omega), cs.correction_db[c]) for cs in cases])
         corr[c] = np.array([np.interp(a, angles, rows[:, j]) for j in range(omega.size)])
+    coherent = {c: interp([cs.coherent.get(c, 0.0) for cs in cases]) for c in comps}
     return replace(cases[0], wod_deg=wod, length_scale=interp([c.length_scale for c in cases]),
                    sigma=MappingProxyType({c: factor * math.exp(per_unit[c]) * env_new for c in comps}),
                    envelope=MappingProxyType(env_w), correction_omega=omega.copy(),
-                   correction_db=MappingProxyType(corr))
+                   correction_db=MappingProxyType(corr),
+                   coherent=MappingProxyType({c: f for c, f in coherent.items() if f > 0}))
