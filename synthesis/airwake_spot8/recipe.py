@@ -12,7 +12,8 @@ their composite autospectra, and compares them with the Table 5.1 filter PSDs ov
 0.4-10 rad/s. It writes (into ``-o DIR``, default ``out/airwake_spot8``):
 
 ``errors_db.csv``
-    max |dB|, rms dB and mean dB error per WOD and component (u v w calibrated, p q r not).
+    max |dB|, rms dB and mean dB error per WOD and component (u v w calibrated in spectrum; p q in
+    mean level through the coherent fraction of w; r not).
 ``psd.csv``
     Per frequency: measured PSD, Table 5.1 PSD and dB error, per WOD and component.
 ``spectra.png``
@@ -50,6 +51,7 @@ DESCRIPTION = "Synthetic LHA airwake at spot 8 against the seed's Table 5.1 gust
 WODS = (0.0, 30.0)
 COMPONENTS = ("u", "v", "w", "p", "q", "r")
 CALIBRATED = ("u", "v", "w")
+LEVEL_CALIBRATED = ("p", "q")       # through coherent_w: the mean of their mean dB errors is zeroed
 BAND = (0.4, 10.0)                 # seed sec. 5.2: the fits are judged over 0.4-10 rad/s
 N_OMEGA = 30                       # frequencies of the check in synthetic.toml [calibration].method
 CHECK_SEED = 7                     # synthetic.toml: "Check with seed 7 (not used in the fit)"
@@ -93,11 +95,12 @@ def write_errors(path: Path, comparisons: dict) -> Path:
     """Summary CSV: one row per WOD and component."""
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["wod_deg", "component", "unit", "calibrated", "max_abs_db", "rms_db", "mean_db",
+        w.writerow(["wod_deg", "component", "unit", "calibrated", "calibration", "max_abs_db", "rms_db", "mean_db",
                     "band_lo_rad_s", "band_hi_rad_s", "n_omega"])
         for wod, cmp in comparisons.items():
             for c in COMPONENTS:
-                w.writerow([f"{wod:g}", c, UNITS[c], c in CALIBRATED, f"{cmp.max_abs_db[c]:.4f}",
+                how = "spectrum" if c in CALIBRATED else "mean level" if c in LEVEL_CALIBRATED else "none"
+                w.writerow([f"{wod:g}", c, UNITS[c], c in CALIBRATED, how, f"{cmp.max_abs_db[c]:.4f}",
                             f"{cmp.rms_db[c]:.4f}", f"{cmp.mean_db[c]:.4f}", cmp.band[0], cmp.band[1], cmp.omega.size])
     return path
 
@@ -141,7 +144,8 @@ def plot_spectra(path: Path, spectra: dict, title: str = "") -> Path:
                         label=f"Table 5.1, {wod:g} deg WOD")
         ax.axvspan(*BAND, color="0.9", zorder=0)
         unit = UNITS[c]
-        ax.set_title(f"{c}_g" + ("" if c in CALIBRATED else " (not calibrated)"))
+        ax.set_title(f"{c}_g" + ("" if c in CALIBRATED else " (mean level calibrated)" if c in LEVEL_CALIBRATED
+                                 else " (not calibrated)"))
         ax.set_xlabel("Frequency [rad/s]")
         ax.set_ylabel(f"PSD [dB of ({unit})^2/(rad/s)]")
         ax.grid(True, which="both", alpha=0.3)
