@@ -32,13 +32,13 @@ coherent part
     itself. The seed's Table 5.1 pitch and roll gusts (``H_q``, ``H_p``) are far below that
     (18-19 dB at 0 deg WOD, 10-11 dB at 30 deg for the frozen field calibrated in u, v, w
     alone): most of the vertical gust over the spot moves the whole disc at once, as the
-    coherent shedding of the island and the deck edge does. So a fraction ``f_c`` of the
-    variance of component c (``coherent_c`` in the data) is one time series applied to every
-    point (times the envelope, not convected); the frozen turbulence keeps ``1 - f_c``. The
-    series has the one-dimensional von Karman spectrum of the box along the wind and the same
-    ``sigma_c G_c``, so the calibration of ``sigma_c`` and ``G_c`` works on the sum. ``f_w`` is
-    calibrated so that the disc-fitted p and q match Table 5.1 on average over 0.4-10 rad/s;
-    u and v are frozen only (their r is what von Karman turbulence gives).
+    coherent shedding of the island and the deck edge does. So a fraction ``f_c(omega)`` of the
+    PSD of component c (``c_coherent`` at the correction nodes in the data) is one time series
+    applied to every point (times the envelope, not convected); the frozen turbulence keeps
+    ``1 - f_c(omega)``. The series has the one-dimensional von Karman spectrum of the box along
+    the wind and the same ``sigma_c G_c``, so the calibration of ``sigma_c`` and ``G_c`` works
+    on the sum. ``f_w`` is calibrated so that the disc-fitted p and q follow Table 5.1 over
+    0.4-10 rad/s; u and v are frozen only (their r is what von Karman turbulence gives).
 
 All parameters are data in ``models/airwake/synthetic.toml`` (with their calibration notes);
 the generator is deterministic for a given ``seed``.
@@ -136,10 +136,10 @@ class SyntheticCase:
         Nodes of the spectral correction [rad/s].
     correction_db : Mapping[str, numpy.ndarray]
         Gain of the correction at the nodes, per component [dB of PSD].
-    coherent : Mapping[str, float]
-        Per component, the fraction of the turbulence variance at the calibration point that is
-        spatially coherent (the same at every point, scaled by the envelope, not convected);
-        the rest is the frozen convected turbulence. Missing components: 0.
+    coherent : Mapping[str, numpy.ndarray]
+        Per component, at the correction nodes, the fraction ``f_c(omega)`` of the turbulence
+        PSD that is spatially coherent (the same at every point, scaled by the envelope, not
+        convected); the rest is the frozen convected turbulence. Missing components: 0.
     """
 
     wod_deg: float
@@ -148,13 +148,20 @@ class SyntheticCase:
     envelope: Mapping[str, float]
     correction_omega: np.ndarray
     correction_db: Mapping[str, np.ndarray]
-    coherent: Mapping[str, float] = field(default_factory=lambda: MappingProxyType({}))
+    coherent: Mapping[str, np.ndarray] = field(default_factory=lambda: MappingProxyType({}))
 
     def correction_gain(self, component: str, omega) -> np.ndarray:
         """Amplitude gain ``G_c(omega)`` (held constant outside the nodes)."""
         db = np.interp(np.log(np.maximum(np.asarray(omega, float), 1e-12)), np.log(self.correction_omega),
                        self.correction_db[component])
         return 10.0 ** (db / 20.0)
+
+    def coherent_fraction(self, component: str, omega) -> np.ndarray:
+        """Coherent fraction ``f_c(omega)`` of the PSD (linear in log omega, held outside the nodes; 0 if none)."""
+        omega = np.asarray(omega, float)
+        if component not in self.coherent:
+            return np.zeros(omega.shape)
+        return np.interp(np.log(np.maximum(omega, 1e-12)), np.log(self.correction_omega), self.coherent[component])
 
 
 @dataclass(frozen=True)
@@ -267,11 +274,12 @@ def load_synthetic_model(path: str | Path | None = None) -> SyntheticModel:
             corr[comp] = vals
         coherent = {}
         for comp in _COMPONENTS:
-            if f"coherent_{comp}" in c:
-                fc = _num(d, f"{where}.coherent_{comp}", "1", p, nonneg=True)
-                if fc >= 1.0:
-                    raise ModelDataError(f"expected a fraction in [0, 1), got {fc}", key=f"{where}.coherent_{comp}", path=p)
-                coherent[comp] = fc
+            if f"{comp}_coherent" in c["correction"]:
+                vals = np.asarray(c["correction"][f"{comp}_coherent"], dtype=float)
+                if vals.shape != omega.shape or not np.all((vals >= 0.0) & (vals < 1.0)):
+                    raise ModelDataError(f"expected {omega.size} fractions in [0, 1)",
+                                         key=f"{where}.correction.{comp}_coherent", path=p)
+                coherent[comp] = vals
         cases[wod] = SyntheticCase(
             wod_deg=wod,
             length_scale=_num(d, f"{where}.length_scale", "ft", p, positive=True),
@@ -505,8 +513,10 @@ def _turbulence_box(shape, spacing, case: SyntheticCase, wod_deg: float, correct
     del spec
     omega = np.abs(k1[:, 0, 0]) * correction_speed
     for i, comp in enumerate(_COMPONENTS):
-        gain = (case.sigma[comp] * case.correction_gain(comp, omega)).astype(np.float32)
-        out_spec[i] *= gain[:, None, None]
+        gain = case.sigma[comp] * case.correction_gain(comp, omega)
+        if comp in case.coherent:
+            gain = gain * np.sqrt(1.0 - case.coherent_fraction(comp, omega))
+        out_spec[i] *= gain.astype(np.float32)[:, None, None]
     box = scipy.fft.irfftn(out_spec, s=shape, axes=(1, 2, 3), workers=-1).astype(np.float32)
     return np.ascontiguousarray(np.moveaxis(box, 0, -1))
 
@@ -539,8 +549,8 @@ def _coherent_line(n1: int, spacing: float, case: SyntheticCase, wod_deg: float,
     omega = np.abs(k) * correction_speed
     out = np.empty((n1, 3))
     for i, comp in enumerate(_COMPONENTS):
-        spec = scipy.fft.rfft(ship[i]) * case.sigma[comp] * case.correction_gain(comp, omega)
-        out[:, i] = scipy.fft.irfft(spec, n=n1)
+        gain = case.sigma[comp] * case.correction_gain(comp, omega) * np.sqrt(case.coherent_fraction(comp, omega))
+        out[:, i] = scipy.fft.irfft(scipy.fft.rfft(ship[i]) * gain, n=n1)
     return out
 
 
@@ -667,12 +677,10 @@ def generate_airwake(wod_deg: float = 30.0, *, grid: str | GridSpec = "default",
     shape, h = _box_shape(extent, c["t"][-1], V, case.length_scale, model)
     rng = np.random.default_rng(seed)
     boxes = [_turbulence_box(shape, h, case, wod_deg, model.wind_speed, rng) for _ in range(2 if evolve else 1)]
-    frac = np.array([float(case.coherent.get(comp, 0.0)) for comp in _COMPONENTS])
     coherent = None
-    if np.any(frac > 0):
+    if any(np.any(np.asarray(case.coherent[comp]) > 0) for comp in case.coherent):
         line = _coherent_line(shape[0], h[0], case, wod_deg, model.wind_speed, rng)
-        coherent = _sample_line(line, -V * c["t"] / h[0]) * np.sqrt(frac)[None, :]     # (nt, 3)
-    keep = np.sqrt(1.0 - frac)
+        coherent = _sample_line(line, -V * c["t"] / h[0])      # (nt, 3)
     nt = c["t"].size
     out = np.empty((nt, pts.shape[0], 3), dtype=np.float32)
     f2 = eta / h[1]
@@ -688,11 +696,11 @@ def generate_airwake(wod_deg: float = 30.0, *, grid: str | GridSpec = "default",
         for k in range(3):   # component by component: the same operations as on (m, n, 3) arrays
             turb = cos * sampled[0][k] + sin * sampled[1][k] if evolve else sampled[0][k]
             if coherent is not None:
-                turb = keep[k] * turb + coherent[j0:j0 + chunk, k][:, None]
+                turb = turb + coherent[j0:j0 + chunk, k][:, None]
             out[j0:j0 + chunk, :, k] = mf.velocity[None, :, k] + scale[None, :] * turb
     out = out.reshape(nt, spec.nx, spec.ny, spec.nz, 3)
     source = (f"heliship.airwake.generator (synthetic, not CFD): seed={seed}, L={case.length_scale:g} ft, "
-              f"sigma={dict(case.sigma)}, coherent={dict(case.coherent)}, evolve={evolve}, box={shape} at {h.tolist()} ft, model={model.path}")
+              f"sigma={dict(case.sigma)}, coherent={sorted(case.coherent)}, evolve={evolve}, box={shape} at {h.tolist()} ft, model={model.path}")
     return AirwakeField.from_arrays(c["x"], c["y"], c["z"], c["t"], out[..., 0], out[..., 1], out[..., 2],
                                     wod_deg=wod_deg, wind_speed=V, ship="lha", source=source)
 

@@ -156,9 +156,12 @@ def scaled_case(model, wod_deg: float, wind_speed: float, reference_envelope, sc
     for c in comps:
         rows = np.array([np.interp(logw, np.log(cs.correction_omega), cs.correction_db[c]) for cs in cases])
         corr[c] = np.array([np.interp(a, angles, rows[:, j]) for j in range(omega.size)])
-    coherent = {c: interp([cs.coherent.get(c, 0.0) for cs in cases]) for c in comps}
+    coherent = {}
+    for c in comps:
+        if any(c in cs.coherent for cs in cases):
+            rows = np.array([cs.coherent_fraction(c, omega) for cs in cases])
+            coherent[c] = np.array([np.interp(a, angles, rows[:, j]) for j in range(omega.size)])
     return replace(cases[0], wod_deg=wod, length_scale=interp([c.length_scale for c in cases]),
                    sigma=MappingProxyType({c: factor * math.exp(per_unit[c]) * env_new for c in comps}),
                    envelope=MappingProxyType(env_w), correction_omega=omega.copy(),
-                   correction_db=MappingProxyType(corr),
-                   coherent=MappingProxyType({c: f for c, f in coherent.items() if f > 0}))
+                   correction_db=MappingProxyType(corr), coherent=MappingProxyType(coherent))

@@ -12,8 +12,8 @@ their composite autospectra, and compares them with the Table 5.1 filter PSDs ov
 0.4-10 rad/s. It writes (into ``-o DIR``, default ``out/airwake_spot8``):
 
 ``errors_db.csv``
-    max |dB|, rms dB and mean dB error per WOD and component (u v w calibrated in spectrum; p q in
-    mean level through the coherent fraction of w; r not).
+    max |dB|, rms dB and mean dB error per WOD and component (u v w calibrated in spectrum; p q
+    through the coherent fraction of w; r not).
 ``psd.csv``
     Per frequency: measured PSD, Table 5.1 PSD and dB error, per WOD and component.
 ``spectra.png``
@@ -51,7 +51,7 @@ DESCRIPTION = "Synthetic LHA airwake at spot 8 against the seed's Table 5.1 gust
 WODS = (0.0, 30.0)
 COMPONENTS = ("u", "v", "w", "p", "q", "r")
 CALIBRATED = ("u", "v", "w")
-LEVEL_CALIBRATED = ("p", "q")       # through coherent_w: the mean of their mean dB errors is zeroed
+LEVEL_CALIBRATED = ("p", "q")       # through the coherent fraction of w (step 4 of the method)
 BAND = (0.4, 10.0)                 # seed sec. 5.2: the fits are judged over 0.4-10 rad/s
 N_OMEGA = 30                       # frequencies of the check in synthetic.toml [calibration].method
 CHECK_SEED = 7                     # synthetic.toml: "Check with seed 7 (not used in the fit)"
@@ -99,7 +99,7 @@ def write_errors(path: Path, comparisons: dict) -> Path:
                     "band_lo_rad_s", "band_hi_rad_s", "n_omega"])
         for wod, cmp in comparisons.items():
             for c in COMPONENTS:
-                how = "spectrum" if c in CALIBRATED else "mean level" if c in LEVEL_CALIBRATED else "none"
+                how = "spectrum" if c in CALIBRATED else "coherent fraction" if c in LEVEL_CALIBRATED else "none"
                 w.writerow([f"{wod:g}", c, UNITS[c], c in CALIBRATED, how, f"{cmp.max_abs_db[c]:.4f}",
                             f"{cmp.rms_db[c]:.4f}", f"{cmp.mean_db[c]:.4f}", cmp.band[0], cmp.band[1], cmp.omega.size])
     return path
@@ -144,7 +144,7 @@ def plot_spectra(path: Path, spectra: dict, title: str = "") -> Path:
                         label=f"Table 5.1, {wod:g} deg WOD")
         ax.axvspan(*BAND, color="0.9", zorder=0)
         unit = UNITS[c]
-        ax.set_title(f"{c}_g" + ("" if c in CALIBRATED else " (mean level calibrated)" if c in LEVEL_CALIBRATED
+        ax.set_title(f"{c}_g" + ("" if c in CALIBRATED else " (via the coherent fraction)" if c in LEVEL_CALIBRATED
                                  else " (not calibrated)"))
         ax.set_xlabel("Frequency [rad/s]")
         ax.set_ylabel(f"PSD [dB of ({unit})^2/(rad/s)]")
@@ -276,6 +276,56 @@ def derive_calibration(wod_deg: float, *, lengths=(40.0,), base_seeds=BASE_SEEDS
             "rms_before_db": {L: v[2] for L, v in trials.items()}, "sigma": sigma, "correction_db": corr,
             "stored_length_scale": case.length_scale, "stored_sigma": dict(case.sigma),
             "stored_correction_db": {c: np.asarray(case.correction_db[c]) for c in CALIBRATED}}
+
+
+def coherent_errors(wod_deg: float, model, seeds=REFINE_SEEDS, duration: float = 300.0) -> np.ndarray:
+    """Mean of the p and q dB errors against Table 5.1 at the correction nodes (mean over the
+    seeds' records, 3-node smoothed): what step (4) drives to zero."""
+    nodes = model.case(wod_deg).correction_omega
+    tfs = gust_filters(wod_deg)
+    runs = _gust_runs(model, wod_deg, seeds, duration)
+    err = [np.mean([10 * np.log10(autospectrum(g.t, g[c], windows_s=CAL_WINDOWS, omega=nodes).psd)
+                    - 10 * np.log10(analytic_psd(tfs[c], nodes)) for g in runs], axis=0) for c in ("p", "q")]
+    return _smooth(0.5 * (err[0] + err[1]), 3)
+
+
+def derive_coherent(wod_deg: float, start: float, steps=(1.0,), model=None, duration: float = 300.0) -> dict:
+    """Step (4): the coherent fraction of w at the correction nodes, and w recalibrated with it.
+
+    From a constant fraction ``start``, each step recalibrates w (steps 1-3 at the current
+    fraction), measures the p and q error ``e(omega)`` (:func:`coherent_errors`) and updates
+    ``1 - f <- (1 - f) 10^(-a e / 10)`` with the step's factor ``a`` (1: the full correction, as
+    if the frozen part alone made the gradients), ``f`` kept in [0, 0.995]. Then w is
+    recalibrated at the final fraction.
+
+    Returns
+    -------
+    dict
+        ``coherent`` (fractions at the nodes), ``sigma_w``, ``correction_db_w``, ``errors_db``
+        (the last measured e per step).
+    """
+    model = model or load_synthetic_model()
+    case = model.case(wod_deg)
+    f = np.full(case.correction_omega.size, float(start))
+    history = []
+
+    def calibrated(frac):
+        trial = _with_case(model, wod_deg, coherent=MappingProxyType({"w": frac}))
+        d = derive_calibration(wod_deg, model=trial, duration=duration)
+        sigma = dict(case.sigma)
+        sigma["w"] = d["sigma"]["w"]
+        corr = dict(case.correction_db)
+        corr["w"] = d["correction_db"]["w"]
+        return _with_case(trial, wod_deg, sigma=MappingProxyType(sigma), correction_db=MappingProxyType(corr)), d
+
+    for a in steps:
+        trial, _ = calibrated(f)
+        e = coherent_errors(wod_deg, trial, duration=duration)
+        history.append(e)
+        f = 1.0 - np.clip((1.0 - f) * 10 ** (-float(a) * e / 10), 0.005, 1.0)
+    _, d = calibrated(f)
+    return {"wod_deg": float(wod_deg), "coherent": f, "sigma_w": d["sigma"]["w"],
+            "correction_db_w": d["correction_db"]["w"], "errors_db": history}
 
 
 def check_calibration(wod_deg: float, seed: int = CHECK_SEED, model=None):
