@@ -1,0 +1,1 @@
+"""The task_matrix recipe (see recipe.py and README.md)."""
