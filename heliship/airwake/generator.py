@@ -529,8 +529,9 @@ def _coherent_line(n1: int, spacing: float, case: SyntheticCase, wod_deg: float,
     turbulence along the wind (longitudinal ``(1 + (a k)^2)^(-5/6)`` for the along-wind
     component, transverse ``(1 + 8/3 (a k)^2) (1 + (a k)^2)^(-11/6)`` for the cross-wind and
     vertical ones, ``a = 1.339 L``) at unit variance; then rotated to ship components and scaled
-    by ``sigma_c G_c(|k| V_c)`` as the box is. Sampled at ``-V t`` it is the time series the
-    frozen turbulence would give at one point, but applied to every point at once.
+    by ``sigma_c G_c(|k| V_c)`` as the box is, and by ``sqrt(f_c)``. Sampled at ``-V t`` it has the
+    statistics of the time series the frozen turbulence gives at one point (an independent draw),
+    but it is applied to every point at once.
     """
     k = (2 * np.pi * scipy.fft.rfftfreq(n1, spacing))
     ak2 = (1.339 * case.length_scale * k) ** 2
@@ -700,7 +701,8 @@ def generate_airwake(wod_deg: float = 30.0, *, grid: str | GridSpec = "default",
             out[j0:j0 + chunk, :, k] = mf.velocity[None, :, k] + scale[None, :] * turb
     out = out.reshape(nt, spec.nx, spec.ny, spec.nz, 3)
     source = (f"heliship.airwake.generator (synthetic, not CFD): seed={seed}, L={case.length_scale:g} ft, "
-              f"sigma={dict(case.sigma)}, coherent={sorted(case.coherent)}, evolve={evolve}, box={shape} at {h.tolist()} ft, model={model.path}")
+              f"sigma={dict(case.sigma)}, coherent={sorted(case.coherent)}, evolve={evolve}, box={shape} at "
+              f"{h.tolist()} ft, model={model.path}")
     return AirwakeField.from_arrays(c["x"], c["y"], c["z"], c["t"], out[..., 0], out[..., 1], out[..., 2],
                                     wod_deg=wod_deg, wind_speed=V, ship="lha", source=source)
 

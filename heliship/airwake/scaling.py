@@ -14,8 +14,8 @@ speed
 azimuth
     A calibrated case's turbulence is divided by its rms envelope at the calibration point
     (``a_free + a_shear S + a_wake W`` with the shapes of that WOD), giving a per-unit level;
-    ``log sigma``, the correction in dB, ``L``, the coherent fractions and the envelope weights are interpolated linearly
-    in ``|WOD|`` between calibrated angles and held beyond the last one; the envelope of the new
+    ``log sigma``, the correction in dB, ``L``, the coherent fractions and the envelope weights are
+    interpolated linearly in ``|WOD|`` between calibrated angles and held beyond the last one; the envelope of the new
     WOD at the calibration point multiplies the level back. So how the rms at the spot changes
     with azimuth comes from the mean-flow geometry (the island wake reaches spot 8 with the wind
     from starboard, not from port), and the calibrated cases are reproduced exactly.

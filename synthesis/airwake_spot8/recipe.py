@@ -51,7 +51,7 @@ DESCRIPTION = "Synthetic LHA airwake at spot 8 against the seed's Table 5.1 gust
 WODS = (0.0, 30.0)
 COMPONENTS = ("u", "v", "w", "p", "q", "r")
 CALIBRATED = ("u", "v", "w")
-LEVEL_CALIBRATED = ("p", "q")       # through the coherent fraction of w (step 4 of the method)
+COHERENT_CALIBRATED = ("p", "q")       # through the coherent fraction of w (step 4 of the method)
 BAND = (0.4, 10.0)                 # seed sec. 5.2: the fits are judged over 0.4-10 rad/s
 N_OMEGA = 30                       # frequencies of the check in synthetic.toml [calibration].method
 CHECK_SEED = 7                     # synthetic.toml: "Check with seed 7 (not used in the fit)"
@@ -99,7 +99,7 @@ def write_errors(path: Path, comparisons: dict) -> Path:
                     "band_lo_rad_s", "band_hi_rad_s", "n_omega"])
         for wod, cmp in comparisons.items():
             for c in COMPONENTS:
-                how = "spectrum" if c in CALIBRATED else "coherent fraction" if c in LEVEL_CALIBRATED else "none"
+                how = "spectrum" if c in CALIBRATED else "coherent fraction" if c in COHERENT_CALIBRATED else "none"
                 w.writerow([f"{wod:g}", c, UNITS[c], c in CALIBRATED, how, f"{cmp.max_abs_db[c]:.4f}",
                             f"{cmp.rms_db[c]:.4f}", f"{cmp.mean_db[c]:.4f}", cmp.band[0], cmp.band[1], cmp.omega.size])
     return path
@@ -144,7 +144,7 @@ def plot_spectra(path: Path, spectra: dict, title: str = "") -> Path:
                         label=f"Table 5.1, {wod:g} deg WOD")
         ax.axvspan(*BAND, color="0.9", zorder=0)
         unit = UNITS[c]
-        ax.set_title(f"{c}_g" + ("" if c in CALIBRATED else " (via the coherent fraction)" if c in LEVEL_CALIBRATED
+        ax.set_title(f"{c}_g" + ("" if c in CALIBRATED else " (via the coherent fraction)" if c in COHERENT_CALIBRATED
                                  else " (not calibrated)"))
         ax.set_xlabel("Frequency [rad/s]")
         ax.set_ylabel(f"PSD [dB of ({unit})^2/(rad/s)]")
