@@ -51,7 +51,7 @@ def table(runs) -> str:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="heliship design task_matrix", description=DESCRIPTION)
     ap.add_argument("-o", "--output", default="out/task_matrix", help="output folder (default out/task_matrix)")
-    ap.add_argument("--smoke", action="store_true", help="the landing task only, 2 s per run, one airwake start")
+    ap.add_argument("--smoke", action="store_true", help="the landing task only, 2 s per run, one airwake start, smoke grid, not compiled")
     ap.add_argument("--tasks", nargs="+", default=None, help="tasks to fly (default all)")
     ap.add_argument("--pilot", default="jship", help="pilot preset (default jship)")
     ap.add_argument("--sas", default="baseline", help="SAS (default baseline)")
@@ -77,7 +77,7 @@ def main(argv: list[str] | None = None) -> int:
     unknown = [t for t in tasks if t not in TASKS]
     if unknown:
         ap.error(f"--tasks: unknown {unknown}; available: {', '.join(TASKS)}")
-    extra = {"t_final_s": 2.0, "airwake_grid": "smoke", "airwake_duration_s": 20.0} if args.smoke else {}
+    extra = {"t_final_s": 2.0, "airwake_grid": "smoke", "airwake_duration_s": 20.0, "compile": False} if args.smoke else {}
     nruns = 1 if args.smoke else args.runs
     frames, phases, refused = [], [], []
     with Progress("task_matrix", quiet=args.quiet) as pr:
