@@ -5,7 +5,7 @@ are defined at their own WOD only) and each airwake case (none, steady, time-var
 the task with :func:`heliship.tasks.fly_batch`: one run without airwake and in the steady
 airwake (those runs have no randomness), one run per airwake start (the seed's 0, 8, 16, 24,
 32 s) in the time-varying airwake; the jship pilot through the baseline SAS unless told
-otherwise. Written to ``-o DIR``:
+otherwise. Written to ``-o DIR`` (replaced as a whole once everything is written):
 
 ``runs.csv``
     One row per run: the :meth:`heliship.tasks.TaskBatch.summary` columns (completed or where it
@@ -25,9 +25,7 @@ This file is a study, not part of the library: heliship never imports it.
 from __future__ import annotations
 
 import argparse
-import shutil
 import sys
-import tempfile
 from pathlib import Path
 
 DESCRIPTION = "every shipboard task at 0 and 30 deg WOD in no, steady and time-varying airwake, with the OCM pilot"
@@ -69,6 +67,7 @@ def main(argv: list[str] | None = None) -> int:
 
     import pandas as pd
 
+    from heliship.commands.common import atomic_output_dir
     from heliship.errors import ConfigurationError, HelishipError
     from heliship.synthesis import Progress, write_json
     from heliship.tasks import AIRWAKE_CASES, TASKS, FlightSetup, fly_batch
@@ -104,17 +103,11 @@ def main(argv: list[str] | None = None) -> int:
     runs = pd.concat(frames, ignore_index=True)
     summary = {"smoke": bool(args.smoke), "pilot": args.pilot, "sas": args.sas, "runs": int(len(runs)),
                "stopped": int(runs["diverged"].astype(bool).sum()), "refused": refused, "elapsed_s": elapsed}
-    tmp = Path(tempfile.mkdtemp(prefix=".task_matrix.", dir=parent))
-    try:
+    with atomic_output_dir(out) as tmp:
         runs.to_csv(tmp / "runs.csv", index=False)
         pd.concat(phases, ignore_index=True).to_csv(tmp / "phases.csv", index=False)
         (tmp / "table.md").write_text(table(runs))
         write_json(tmp / "summary.json", summary)
-        out.mkdir(exist_ok=True)
-        for f in tmp.iterdir():
-            shutil.move(str(f), out / f.name)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
     if not args.quiet:
         print(table(runs))
         print(f"{summary['runs']} runs, {summary['stopped']} stopped at a stop; {len(refused)} combinations not defined")
