@@ -206,6 +206,8 @@ def test_cli_short_flight(tmp_path):
     (["fly", "landing", "--airwake", "steady", "--airwake-file", "missing.nc"], "file not found"),
     (["fly", "landing", "--pilot", "lazy"], "unknown pilot preset"),
     (["fly", "landing", "--runs", "0"], "outside the allowed range"),
+    (["fly", "landing", "--airwake", "steady", "--airwake-level", "loud"], "airwake_level must be one of"),
+    (["fly", "landing", "--airwake", "steady", "--airwake-level", "12"], "factor in [0, 10]"),
 ])
 def test_cli_bad_arguments(tmp_path, capsys, args, hint):
     from heliship.cli import main

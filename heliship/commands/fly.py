@@ -23,7 +23,7 @@ Examples:
 Writes DIR/runs.nc (every run: time histories, reference, errors, pilot stick; dims run x t,
 seeds and airwake start times as coordinates), DIR/summary.csv and DIR/summary.json (metrics per
 run and their mean over the runs that completed) and DIR/figures/*.png. The airwake is the
-calibrated synthetic LHA airwake at the simulator's default turbulence level (unit_variance),
+calibrated synthetic LHA airwake at the default turbulence level (seed_hover: the seed's hover response),
 or --airwake-file. Runs start at the airwake record times 0, 8, 16, 24, 32 s (the seed's);
 with --airwake none or steady every run is the same, so the default there is one run. A run that diverges is
 recorded (time, signal, value) and the command exits 1 after writing everything.
@@ -51,6 +51,9 @@ def _stderr(msg):
 @click.option("--airwake-file", type=click.Path(dir_okay=False), default=None,
               help="Airwake NetCDF (heliship-airwake/1 format, e.g. CFD) instead of the synthetic one.")
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the synthetic airwake record.")
+@click.option("--airwake-level", default="seed_hover", show_default=True,
+              help="Turbulence level of the synthetic airwake: seed_hover (the seed's hover response), "
+                   "unit_variance, unit_psd or a factor in [0, 10] on the unit-PSD sigmas.")
 @click.option("--t-final", type=float, default=None, help="Duration [s] (default the whole task).")
 @click.option("--dt", type=float, default=0.01, show_default=True, help="Simulation step [s].")
 @click.option("--wind", type=float, default=30.0, show_default=True, help="Relative wind [kt].")
@@ -59,8 +62,8 @@ def _stderr(msg):
               help="Compile the simulation step to C (cached on disk; the first build takes about a minute).")
 @click.option("--figures/--no-figures", default=True, show_default=True, help="Write DIR/figures/*.png.")
 @click.option("-o", "--output", required=True, help="Output folder (created; replaced atomically if it exists).")
-def fly(task, wod, airwake, pilot, sas, runs, airwake_file, seed, t_final, dt, wind, workers, compile_, figures,
-        output):
+def fly(task, wod, airwake, pilot, sas, runs, airwake_file, seed, airwake_level, t_final, dt, wind, workers, compile_,
+        figures, output):
     """Fly TASK (departure, approach, jship_0, jship_30, station_keeping, lateral_traverse, landing)
     with the scheduled OCM pilot through the SAS on the nonlinear UH-60A."""
     from ..errors import ConfigurationError, HelishipError
@@ -76,9 +79,13 @@ def fly(task, wod, airwake, pilot, sas, runs, airwake_file, seed, t_final, dt, w
     n_runs = runs if runs is not None else (5 if airwake == "time-varying" else 1)
     if airwake_file is not None and not Path(airwake_file).is_file():
         raise click.BadParameter(f"file not found: {airwake_file}", param_hint="--airwake-file")
+    try:
+        level = float(airwake_level)
+    except ValueError:
+        level = airwake_level
     setup = FlightSetup(task, wod_deg=wod, airwake=airwake, pilot=pilot, sas=sas, wind_kt=wind,
-                        airwake_file=airwake_file, dt_s=dt, t_final_s=t_final, compile=compile_)
-    hints = {"task": "TASK", "wod": "--wod", "airwake_file": "--airwake-file", "airwake": "--airwake",
+                        airwake_file=airwake_file, airwake_level=level, dt_s=dt, t_final_s=t_final, compile=compile_)
+    hints = {"airwake_level": "--airwake-level", "task": "TASK", "wod": "--wod", "airwake_file": "--airwake-file", "airwake": "--airwake",
              "pilot": "--pilot", "sas": "--sas", "dt_s": "--dt", "t_final_s": "--t-final", "wind_kt": "--wind"}
     try:
         setup.validate()

@@ -80,8 +80,8 @@ Examples:
   (doublet 2, 3211 3.5, chirp 60; a step without one is held).
 --gusts table51:WOD[:SEED[:SCALE]]: the seed's Table 5.1 filters (WOD 0 or 30 deg).
 --airwake synthetic:WOD[:LEVEL] or FILE.nc: hover over spot 8 of the LHA (stationary ship,
-  30 kt wind) in the synthetic airwake (WOD 0 or 30; LEVEL unit_variance (default), unit_psd
-  or a factor on the turbulence) or in an airwake file; the start is the trim in the local
+  30 kt wind) in the synthetic airwake (WOD 0 or 30; LEVEL seed_hover (default), unit_variance,
+  unit_psd or a factor on the turbulence) or in an airwake file; the start is the trim in the local
   mean wind over the spot.
 """
 
@@ -106,14 +106,14 @@ def _parse_airwake(text):
         if wod not in (0.0, 30.0):
             raise click.BadParameter(f"{text!r}: the synthetic airwake is calibrated at WOD 0 and 30 deg",
                                      param_hint="--airwake")
-        level = parts[2] if len(parts) > 2 else "unit_variance"
-        if level not in ("unit_variance", "unit_psd"):
+        level = parts[2] if len(parts) > 2 else "seed_hover"
+        if level not in ("seed_hover", "unit_variance", "unit_psd"):
             try:
                 k = float(level)
             except ValueError:
                 k = math.nan
             if not (math.isfinite(k) and 0 <= k <= 10):
-                raise click.BadParameter(f"{text!r}: LEVEL must be unit_variance, unit_psd or a factor in [0, 10]",
+                raise click.BadParameter(f"{text!r}: LEVEL must be seed_hover, unit_variance, unit_psd or a factor in [0, 10]",
                                          param_hint="--airwake")
             level = k
         return ("synthetic", wod, level)

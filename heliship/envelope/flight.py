@@ -159,7 +159,7 @@ class PilotedRun:
         about half of a simulation that takes seconds.
     airwake_grid : str
         Synthetic airwake grid preset (``default``: 41 x 15 x 12 at 10 ft, 40 s).
-    airwake_level : "unit_variance", "unit_psd" or float
+    airwake_level : "seed_hover", "unit_variance", "unit_psd" or float
         Turbulence level (:func:`heliship.simulation.synthetic_airwake`; default the simulator's).
     airwake_duration_s : float, optional
         Record length of the synthetic airwake [s]; default the run's duration plus 5 s, at least
@@ -179,7 +179,7 @@ class PilotedRun:
     dt_s: float = 0.01
     compile: bool = False
     airwake_grid: str = "default"
-    airwake_level: object = "unit_variance"
+    airwake_level: object = "seed_hover"
     airwake_duration_s: float | None = None
     scheduled: object = None
 

@@ -332,18 +332,22 @@ class FieldSampler:
         return vel, outside
 
 
-def synthetic_airwake(wod_deg=30.0, *, level="unit_variance", dt_s=0.01, grid="default", seed=0, duration=None,
+def synthetic_airwake(wod_deg=30.0, *, level="seed_hover", dt_s=0.01, grid="default", seed=0, duration=None,
                       **kwargs):
     """The calibrated synthetic LHA airwake (:func:`heliship.airwake.generator.generate_airwake`) at a chosen level.
 
-    The generator is calibrated to the Table 5.1 PSDs read as ``|H|^2`` (heliship's unit-PSD
-    convention), which gives 17-26 ft/s rms at 0 deg and 110-230 ft/s at 30 deg WOD in a
-    50.6 ft/s wind; that level is not confirmed (``models/airwake/README.md``), and the model
-    tumbles within a second in it. ``level`` picks the turbulence level; the mean flow is kept:
+    The generator is calibrated to the shapes of the Table 5.1 PSDs read as ``|H|^2`` (heliship's
+    unit-PSD convention), which gives 17-26 ft/s rms at 0 deg and 110-230 ft/s at 30 deg WOD in a
+    50.6 ft/s wind; the seed does not give their absolute level (``models/airwake/README.md``).
+    ``level`` picks the turbulence level (:mod:`heliship.airwake.level`); the mean flow is kept:
 
+    * ``"seed_hover"`` (default): the level at which heliship's hover over spot 8 shows the angular
+      rates and pilot inputs of the seed's hover in its CFD airwake (seed Figs. 5.23-5.27;
+      ``models/airwake/level.toml``, fitted by ``heliship design airwake_level``);
+    * ``"unit_variance"``: the seed's "variance one" reading of its filters at the step
+      ``dt_s``: every turbulence sigma times ``sqrt(dt_s / pi)`` (0.056 at 0.01 s), 5.0 times
+      ``"seed_hover"``;
     * ``"unit_psd"``: as calibrated;
-    * ``"unit_variance"`` (default): the seed's "variance one" reading of its filters at the
-      step ``dt_s``: every turbulence sigma times ``sqrt(dt_s / pi)`` (0.056 at 0.01 s);
     * a number: that factor on every sigma.
 
     Other arguments go to ``generate_airwake``.
@@ -351,18 +355,9 @@ def synthetic_airwake(wod_deg=30.0, *, level="unit_variance", dt_s=0.01, grid="d
     from types import MappingProxyType
 
     from ..airwake.generator import generate_airwake, load_synthetic_model
+    from ..airwake.level import level_factor
 
-    if level == "unit_psd":
-        k = 1.0
-    elif level == "unit_variance":
-        k = math.sqrt(float(dt_s) / math.pi)
-    else:
-        try:
-            k = float(level)
-        except (TypeError, ValueError):
-            k = float("nan")
-        if not (math.isfinite(k) and 0.0 <= k <= 10.0):
-            raise ConfigurationError(f"level must be 'unit_psd', 'unit_variance' or a factor in [0, 10], got {level!r}")
+    k = level_factor(level, dt_s)
     model = load_synthetic_model()
     cases = {w: replace(c, sigma=MappingProxyType({n: k * v for n, v in c.sigma.items()})) for w, c in model.cases.items()}
     scaled = replace(model, cases=MappingProxyType(cases))

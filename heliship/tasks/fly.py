@@ -21,10 +21,10 @@ Spec separate from solver:
 ``airwake="none"``); ``airwake_start_s`` is the record time at the start of the run (the seed
 averages runs starting at 0, 8, 16, 24 and 32 s, sec. 4.4.1). Batches: :mod:`heliship.tasks.batch`.
 
-The airwake turbulence level is the simulator's documented default,
-:func:`heliship.simulation.synthetic_airwake` ``level="unit_variance"`` (the seed's "variance
-one" reading of its filters at the step; ``models/airwake/README.md`` explains why the level is
-open). The start trim is in the free-stream wind; the pilot is the one of
+The airwake turbulence level is ``FlightSetup.airwake_level``, by default ``"seed_hover"``
+(:mod:`heliship.airwake.level`: the level at which heliship's hover over spot 8 shows the seed's
+angular rates and pilot inputs; ``models/airwake/README.md`` explains why the seed leaves the
+level open). The start trim is in the free-stream wind; the pilot is the one of
 :func:`heliship.pilot.design_pilot` (decoupled axes, the preset's crossovers) on the SAS flown.
 """
 

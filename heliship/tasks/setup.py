@@ -68,8 +68,10 @@ class FlightSetup:
         An airwake NetCDF (:mod:`heliship.airwake.field` format, e.g. a CFD solution) in place of
         the synthetic one; its ``wod_deg``, ``wind_speed_ft_s`` and ``ship`` (and ``spot`` if
         present) attributes must match the set-up and its grid must hold the hover point.
-    airwake_level : "unit_variance", "unit_psd" or float
-        Turbulence level of the synthetic airwake (:func:`heliship.simulation.synthetic_airwake`).
+    airwake_level : "seed_hover", "unit_variance", "unit_psd" or float
+        Turbulence level of the synthetic airwake (:func:`heliship.simulation.synthetic_airwake`,
+        :mod:`heliship.airwake.level`); default ``"seed_hover"``, the level at which the hover
+        over spot 8 shows the seed's angular rates and pilot inputs (seed Figs. 5.23-5.27).
     airwake_grid : str
         Grid preset of the synthetic airwake (``"default"``, ``"seed"``, ``"smoke"``).
     airwake_duration_s : float, optional
@@ -99,7 +101,7 @@ class FlightSetup:
     ship: str = "lha"
     spot: object = 8
     airwake_file: object = None
-    airwake_level: object = "unit_variance"
+    airwake_level: object = "seed_hover"
     airwake_grid: str = "default"
     airwake_duration_s: float | None = None
     dt_s: float = 0.01
@@ -135,11 +137,13 @@ class FlightSetup:
                 raise ConfigurationError(f"t_final_s = {self.t_final_s:g} s must be at least two steps "
                                          f"(dt_s = {self.dt_s:g} s)")
         if self.airwake_file is None:
-            lv = self.airwake_level
-            if not (lv in ("unit_variance", "unit_psd") or (isinstance(lv, (int, float)) and not isinstance(lv, bool)
-                                                           and math.isfinite(lv) and 0.0 <= lv <= 10.0)):
-                raise ConfigurationError(f"airwake_level must be 'unit_variance', 'unit_psd' or a factor in [0, 10], "
-                                         f"got {lv!r}")
+            from heliship.airwake.level import LEVELS, check_level
+
+            try:
+                check_level(self.airwake_level)
+            except ConfigurationError:
+                raise ConfigurationError(f"airwake_level must be one of {list(LEVELS)} or a factor in [0, 10], "
+                                         f"got {self.airwake_level!r}") from None
             if self.airwake_grid not in ("default", "seed", "smoke"):
                 raise ConfigurationError(f"airwake_grid must be 'default', 'seed' or 'smoke', got {self.airwake_grid!r}")
             if self.airwake_duration_s is not None:

@@ -1,0 +1,1 @@
+"""The airwake_level recipe (see recipe.py and README.md)."""
