@@ -23,12 +23,12 @@ from heliship.simulation.wake import FieldSampler, synthetic_airwake
 
 @pytest.fixture(scope="module")
 def wake0():
-    return synthetic_airwake(0.0, grid="smoke", duration=10.0, seed=1)
+    return synthetic_airwake(0.0, level="unit_variance", grid="smoke", duration=10.0, seed=1)
 
 
 @pytest.fixture(scope="module")
 def wake30():
-    return synthetic_airwake(30.0, grid="smoke", duration=10.0, seed=1)
+    return synthetic_airwake(30.0, level="unit_variance", grid="smoke", duration=10.0, seed=1)
 
 
 def _uniform_like(field, velocity):

@@ -48,7 +48,7 @@ def _fake_run(task_name, wod, *, amp=1.0, err=1.0, start=0.0, t_end=None, diverg
     k = np.flatnonzero(inside)
     cross = DomainCrossing(intervals=[(float(t[k[0]]), float(t[k[-1]]))] if k.size else [],
                            entries=[float(t[k[0]])] if k.size and k[0] > 0 else [], exits=[], tolerance_s=DT)
-    setup = SimpleNamespace(build_task=lambda: task, airwake_grid="default", airwake_file=None)
+    setup = SimpleNamespace(build_task=lambda: task, airwake_grid="default", airwake_file=None, airwake_level="seed_hover")
     return SimpleNamespace(setup=setup, seed=0, airwake_start_s=start, simulation=sim, position_ship=pos,
                            heading_ship=ref.heading, pilot_stick=sticks, tracking=metrics.tracking, metrics=metrics,
                            crossings=cross, diverged=diverged,

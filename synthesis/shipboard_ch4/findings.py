@@ -223,7 +223,8 @@ def summary(flown, tabs, smoke):
            "runs": {"total": int(len(runs)), "diverged": int((~runs["completed"]).sum()) if len(runs) else 0,
                     "per_case": {c.name: len(r) for c, r in flown.items()}},
            "airwake_starts_s": sorted({float(s) for c in flown for s in c.starts}),
-           "airwake": "heliship synthetic airwake, level unit_variance (the simulator's documented default)",
+           "airwake": "heliship synthetic airwake, level " + ", ".join(sorted(
+               {str(r.setup.airwake_level) for rs in flown.values() for r in rs})) + " (heliship.airwake.level)",
            "pilot": "OCM presets of models/pilot/presets.toml through the SAS flown",
            "sas": sorted({getattr(c, "sas", "baseline") for c in flown}),
            "completion": _records(runs[["case", "airwake_start_s", "completed", "t_end_s", "divergence",

@@ -193,7 +193,7 @@ def _dataset(case: Case, runs):
         "diverged": ("run", np.array([int(r.diverged) for r in runs], np.int8), {"units": "1"})},
         attrs={"task": case.task, "wod_deg": case.wod_deg, "airwake_case": case.airwake, "pilot_preset": case.pilot,
                "wind_kt": 30.0, "ship": "lha", "spot": "spot_8", "conventions": "heliship-shipboard-ch4/1",
-               "airwake_source": "heliship synthetic airwake (level unit_variance)"})
+               "airwake_source": f"heliship synthetic airwake (level {runs[0].setup.airwake_level})"})
     return ds
 
 
