@@ -83,21 +83,24 @@ def test_simulations_default_to_the_seed_hover_level():
     # fitted WOD: the fitted signals straddle the seed's figures (geometric mean 1 by the fit)
     (30.0, ("p", "q", "delta_lat", "delta_lon", "delta_col"), 0.5, 2.5),
     # the check, not used in the fit: every signal the seed's Fig. 5.23-5.24 gives
-    (0.0, ("p", "q", "r", "delta_lat", "delta_lon", "delta_ped"), 0.5, 1.6),
+    (0.0, ("p", "q", "r", "delta_lat", "delta_lon", "delta_ped"), 0.6, 1.5),
 ])
 def test_hover_at_the_seed_hover_level_matches_the_seeds_figures(wod, signals, lo, hi):
-    # seed Figs. 5.23-5.27 (models/airwake/level.toml [reference]); the factors lo-hi are the
-    # spread of the fit (synthesis/airwake_level/README.md), not a tuning
-    from heliship.synthesis.airwake_level.recipe import HOVER, half_ranges
+    # seed Figs. 5.23-5.27 (models/airwake/level.toml [reference]), heliship's half-ranges averaged
+    # over the recipe's five airwake starts; the factors lo-hi are the spread of the fit reported in
+    # synthesis/airwake_level/README.md, not a tuning
+    from heliship.synthesis.airwake_level.recipe import HOVER, STARTS, half_ranges
     from heliship.tasks import FlightSetup, fly, prepare
 
     setup = FlightSetup(task="station_keeping", wod_deg=wod, airwake="time-varying", task_parameters=HOVER).validate()
     assert setup.airwake_level == "seed_hover"
     prep = prepare(setup)
     t0 = sum(ph.duration_s for ph in prep.trajectory.phases if ph.name != "hold")
-    run = fly(setup, seed=0, airwake_start_s=0.0, prepared=prep)
-    assert not run.diverged
-    got = half_ranges(run, t0)
+    got = []
+    for start in STARTS:
+        run = fly(setup, seed=0, airwake_start_s=start, prepared=prep)
+        assert not run.diverged
+        got.append(half_ranges(run, t0))
     ref = load_level_data().reference[wod].half_range
-    ratios = {s: got[s] / ref[s] for s in signals}
+    ratios = {s: sum(g[s] for g in got) / len(got) / ref[s] for s in signals}
     assert all(lo <= v <= hi for v in ratios.values()), ratios
