@@ -102,16 +102,24 @@ def test_station_keeping_hover_smoke(model, jship_low):
     assert desired > 0.5
 
 
+def _seed_hover_scale():
+    from heliship.airwake.level import level_factor
+
+    return level_factor("seed_hover") / level_factor("unit_variance", DT)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("speed_kt", [0.0, 30.0])
-def test_station_keeping(model, table9, speed_kt):
-    """60 s station-keeping at hover and 30 kt in half the seed's gust level: adequate throughout
-    (README: the measured desired-band fractions, and the full seed level)."""
+@pytest.mark.parametrize("level", ["half", "seed_hover"])
+def test_station_keeping(model, table9, speed_kt, level):
+    """60 s station-keeping at hover and 30 kt in half the unit-variance gust level and at the
+    seed_hover level (heliship.airwake.level, 0.20 of it): adequate throughout (README: the
+    measured desired-band fractions, and the full unit-variance level)."""
     sp = design_pilot(table9, "jship", speeds_kt=[0.0, 10.0, 20.0, 30.0, 40.0])
-    res, err, _ = _fly(model, sp, speed_kt, 60.0, 0.5)
+    res, err, _ = _fly(model, sp, speed_kt, 60.0, 0.5 if level == "half" else _seed_hover_scale())
     adequate, desired = _fractions(err, res.t)
     assert adequate == 1.0, np.abs(err[res.t >= 5]).max(0)
-    assert desired > 0.5
+    assert desired > (0.5 if level == "half" else 0.99)
 
 
 @pytest.fixture(scope="module")
