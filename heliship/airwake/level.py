@@ -33,7 +33,7 @@ from typing import Mapping
 
 import numpy as np
 
-from heliship.airwake.ship import models_root
+from heliship.data.paths import models_root
 from heliship.data.reader import DataFile
 from heliship.errors import ConfigurationError
 
