@@ -26,7 +26,7 @@ import sys
 import threading
 import time
 
-__all__ = ["recipes", "describe", "load", "Progress", "write_json"]
+__all__ = ["recipes", "describe", "load", "Progress", "write_json", "output_folder"]
 
 
 def recipes() -> list[str]:
@@ -122,3 +122,20 @@ def write_json(path, obj) -> None:
     from pathlib import Path
 
     Path(path).write_text(json.dumps(_strict(obj), indent=2, allow_nan=False) + "\n")
+
+
+def output_folder(parser, value):
+    """The recipe's ``-o`` folder as a Path, checked before anything is computed.
+
+    ``parser.error`` (exit 2, argparse) if it exists and is not a folder, or if its parent folder
+    does not exist; the folder itself is written later, as a whole.
+    """
+    from pathlib import Path
+
+    out = Path(value)
+    if out.exists() and not out.is_dir():
+        parser.error(f"--output {out}: exists and is not a folder")
+    parent = out.resolve().parent
+    if not parent.is_dir():
+        parser.error(f"--output {out}: parent folder {parent} does not exist")
+    return out

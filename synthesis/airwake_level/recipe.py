@@ -31,7 +31,6 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-from pathlib import Path
 
 DESCRIPTION = "the absolute level of the synthetic airwake, fitted to the seed's hover over spot 8 (Figs. 5.23-5.27)"
 STARTS = (0.0, 8.0, 16.0, 24.0, 32.0)
@@ -102,12 +101,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--smoke", action="store_true", help="one start, 5.5 s hover on the smoke grid, not compiled")
     ap.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
     args = ap.parse_args(argv)
-    out = Path(args.output)
-    if out.exists() and not out.is_dir():
-        ap.error(f"--output {out}: exists and is not a folder")
-    parent = out.resolve().parent
-    if not parent.is_dir():
-        ap.error(f"--output {out}: parent folder {parent} does not exist")
+    from heliship.synthesis import output_folder
+
+    out = output_folder(ap, args.output)
     if not (math.isfinite(args.trial) and 0.01 <= args.trial <= 2.0):
         ap.error(f"--trial {args.trial}: must be in [0.01, 2]")
 

@@ -204,12 +204,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--only", choices=("acceleration", "relaxed_vs_tight"), default=None, help="one of the two runs")
     ap.add_argument("-q", "--quiet", action="store_true", help="no progress lines and no tables")
     args = ap.parse_args(argv)
-    out = Path(args.output)
-    if out.exists() and not out.is_dir():
-        ap.error(f"--output {out}: exists and is not a folder")
+    from heliship.synthesis import output_folder
+
+    out = output_folder(ap, args.output)
     parent = out.resolve().parent
-    if not parent.is_dir():
-        ap.error(f"--output {out}: parent folder {parent} does not exist")
 
     import heliship
     from heliship.errors import HelishipError

@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
 DESCRIPTION = "every shipboard task at 0 and 30 deg WOD in no, steady and time-varying airwake, with the OCM pilot"
 MARGINS = ("min_margin_delta_lat_pct", "min_margin_delta_lon_pct", "min_margin_delta_col_pct", "min_margin_delta_ped_pct")
@@ -56,12 +55,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--runs", type=int, default=5, help="time-varying runs per case (default 5: starts 0, 8, 16, 24, 32 s)")
     ap.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
     args = ap.parse_args(argv)
-    out = Path(args.output)
-    if out.exists() and not out.is_dir():
-        ap.error(f"--output {out}: exists and is not a folder")
-    parent = out.resolve().parent
-    if not parent.is_dir():
-        ap.error(f"--output {out}: parent folder {parent} does not exist")
+    from heliship.synthesis import output_folder
+
+    out = output_folder(ap, args.output)
     if not 1 <= args.runs <= 100:
         ap.error(f"--runs {args.runs}: must be in [1, 100]")
 

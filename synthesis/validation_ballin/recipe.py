@@ -87,12 +87,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--smoke", action="store_true", help="fewer trim points (about 10 s)")
     ap.add_argument("--inflow", default="pitt-peters", choices=["pitt-peters", "peters-he"])
     args = ap.parse_args(argv)
-    out = Path(args.output)
-    if out.exists() and not out.is_dir():
-        ap.error(f"--output {out}: exists and is not a folder")
+    from heliship.synthesis import output_folder
+
+    out = output_folder(ap, args.output)
     parent = out.resolve().parent
-    if not parent.is_dir():
-        ap.error(f"--output {out}: parent folder {parent} does not exist")
 
     import matplotlib
 
