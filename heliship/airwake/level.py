@@ -37,7 +37,8 @@ from heliship.data.paths import models_root
 from heliship.data.reader import DataFile
 from heliship.errors import ConfigurationError
 
-__all__ = ["LEVELS", "SIGNALS", "HoverReference", "LevelData", "load_level_data", "level_factor", "check_level", "fit_level"]
+__all__ = ["LEVELS", "SIGNALS", "HoverReference", "LevelData", "load_level_data", "level_factor", "check_level", "parse_level",
+           "fit_level", "SIGNAL_UNITS"]
 
 LEVELS = ("seed_hover", "unit_variance", "unit_psd")
 """Named turbulence levels of the synthetic airwake (see the module docstring)."""
@@ -45,9 +46,10 @@ LEVELS = ("seed_hover", "unit_variance", "unit_psd")
 SIGNALS = ("p", "q", "r", "delta_lat", "delta_lon", "delta_col", "delta_ped")
 """The hover signals compared with the seed: body rates [deg/s] and pilot sticks about their mean [%]."""
 
-_UNITS = {"p": ("deg/s", "angular_rate"), "q": ("deg/s", "angular_rate"), "r": ("deg/s", "angular_rate"),
-          "delta_lat": ("%", "dimensionless"), "delta_lon": ("%", "dimensionless"),
-          "delta_col": ("%", "dimensionless"), "delta_ped": ("%", "dimensionless")}
+SIGNAL_UNITS = {"p": "deg/s", "q": "deg/s", "r": "deg/s", "delta_lat": "%", "delta_lon": "%", "delta_col": "%",
+                "delta_ped": "%"}
+"""The unit of each hover signal (in ``level.toml`` and in the recipe's table)."""
+_DIMENSION = {"deg/s": "angular_rate", "%": "dimensionless"}
 MAX_FACTOR = 10.0
 
 
@@ -133,7 +135,8 @@ def _load(path: str) -> LevelData:
         for s in SIGNALS:
             if s not in table[name]:
                 continue
-            unit, dim = _UNITS[s]
+            unit = SIGNAL_UNITS[s]
+            dim = _DIMENSION[unit]
             e = df.get(f"{key}.{s}", dict)
             if e.get("unit") != unit:
                 raise df.err(f"{key}.{s}", f"unit must be {unit!r}, got {e.get('unit')!r}")
@@ -158,30 +161,39 @@ def load_level_data(path: str | Path | None = None) -> LevelData:
     return _load(str(file.resolve()))
 
 
-def level_factor(level, dt_s: float = 0.01) -> float:
-    """The factor on the unit-PSD turbulence sigmas of ``level`` (a name of :data:`LEVELS` or a number)."""
-    if isinstance(level, str):
-        if level == "seed_hover":
-            return load_level_data().seed_hover
-        if level == "unit_variance":
-            if not (isinstance(dt_s, (int, float)) and 0 < dt_s <= 1):
-                raise ConfigurationError(f"dt_s = {dt_s!r}: must be in (0, 1] s for the unit_variance level")
-            return math.sqrt(float(dt_s) / math.pi)
-        if level == "unit_psd":
-            return 1.0
-        raise ConfigurationError(f"airwake level must be one of {list(LEVELS)} or a factor in [0, {MAX_FACTOR:g}], "
-                                 f"got {level!r}")
-    if isinstance(level, bool) or not isinstance(level, (int, float, np.floating)) or not (
+def level_factor(level, dt_s: float = 0.01, *, what: str = "airwake level") -> float:
+    """The factor on the unit-PSD turbulence sigmas of ``level`` (a name of :data:`LEVELS` or a number).
+
+    :class:`ConfigurationError` names ``what`` and the allowed levels for anything else.
+    """
+    if level == "seed_hover":
+        return load_level_data().seed_hover
+    if level == "unit_variance":
+        if not (isinstance(dt_s, (int, float)) and 0 < dt_s <= 1):
+            raise ConfigurationError(f"dt_s = {dt_s!r}: must be in (0, 1] s for the unit_variance level")
+        return math.sqrt(float(dt_s) / math.pi)
+    if level == "unit_psd":
+        return 1.0
+    if isinstance(level, str) or isinstance(level, bool) or not isinstance(level, (int, float, np.floating)) or not (
             math.isfinite(level) and 0.0 <= level <= MAX_FACTOR):
-        raise ConfigurationError(f"airwake level must be one of {list(LEVELS)} or a factor in [0, {MAX_FACTOR:g}], "
+        raise ConfigurationError(f"{what} must be one of {list(LEVELS)} or a factor in [0, {MAX_FACTOR:g}], "
                                  f"got {level!r}")
     return float(level)
 
 
-def check_level(level):
-    """Raise :class:`ConfigurationError` unless ``level`` is a named level or a factor in range."""
-    level_factor(level)
+def check_level(level, *, what: str = "airwake level"):
+    """Raise :class:`ConfigurationError` (naming ``what``) unless ``level`` is a named level or a factor in range."""
+    level_factor(level, what=what)
     return level
+
+
+def parse_level(text: str, *, what: str = "airwake level"):
+    """A level written on a command line: a name of :data:`LEVELS` or a number, checked."""
+    try:
+        level = float(text)
+    except ValueError:
+        level = text
+    return check_level(level, what=what)
 
 
 def fit_level(measured: Mapping[str, float], reference: Mapping[str, float], signals, trial_factor: float):

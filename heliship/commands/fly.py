@@ -79,13 +79,15 @@ def fly(task, wod, airwake, pilot, sas, runs, airwake_file, seed, airwake_level,
     n_runs = runs if runs is not None else (5 if airwake == "time-varying" else 1)
     if airwake_file is not None and not Path(airwake_file).is_file():
         raise click.BadParameter(f"file not found: {airwake_file}", param_hint="--airwake-file")
+    from ..airwake.level import parse_level
+
     try:
-        level = float(airwake_level)
-    except ValueError:
-        level = airwake_level
+        level = parse_level(airwake_level, what="airwake_level")
+    except ConfigurationError as exc:
+        raise click.BadParameter(str(exc), param_hint="--airwake-level") from None
     setup = FlightSetup(task, wod_deg=wod, airwake=airwake, pilot=pilot, sas=sas, wind_kt=wind,
                         airwake_file=airwake_file, airwake_level=level, dt_s=dt, t_final_s=t_final, compile=compile_)
-    hints = {"airwake_level": "--airwake-level", "task": "TASK", "wod": "--wod", "airwake_file": "--airwake-file", "airwake": "--airwake",
+    hints = {"task": "TASK", "wod": "--wod", "airwake_file": "--airwake-file", "airwake": "--airwake",
              "pilot": "--pilot", "sas": "--sas", "dt_s": "--dt", "t_final_s": "--t-final", "wind_kt": "--wind"}
     try:
         setup.validate()

@@ -106,16 +106,13 @@ def _parse_airwake(text):
         if wod not in (0.0, 30.0):
             raise click.BadParameter(f"{text!r}: the synthetic airwake is calibrated at WOD 0 and 30 deg",
                                      param_hint="--airwake")
-        level = parts[2] if len(parts) > 2 else "seed_hover"
-        if level not in ("seed_hover", "unit_variance", "unit_psd"):
-            try:
-                k = float(level)
-            except ValueError:
-                k = math.nan
-            if not (math.isfinite(k) and 0 <= k <= 10):
-                raise click.BadParameter(f"{text!r}: LEVEL must be seed_hover, unit_variance, unit_psd or a factor in [0, 10]",
-                                         param_hint="--airwake")
-            level = k
+        from ..airwake.level import parse_level
+        from ..errors import ConfigurationError
+
+        try:
+            level = parse_level(parts[2], what="LEVEL") if len(parts) > 2 else "seed_hover"
+        except ConfigurationError as exc:
+            raise click.BadParameter(f"{text!r}: {exc}", param_hint="--airwake") from None
         return ("synthetic", wod, level)
     p = Path(text)
     if not p.is_file():

@@ -137,13 +137,9 @@ class FlightSetup:
                 raise ConfigurationError(f"t_final_s = {self.t_final_s:g} s must be at least two steps "
                                          f"(dt_s = {self.dt_s:g} s)")
         if self.airwake_file is None:
-            from heliship.airwake.level import LEVELS, check_level
+            from heliship.airwake.level import check_level
 
-            try:
-                check_level(self.airwake_level)
-            except ConfigurationError:
-                raise ConfigurationError(f"airwake_level must be one of {list(LEVELS)} or a factor in [0, 10], "
-                                         f"got {self.airwake_level!r}") from None
+            check_level(self.airwake_level, what="airwake_level")
             if self.airwake_grid not in ("default", "seed", "smoke"):
                 raise ConfigurationError(f"airwake_grid must be 'default', 'seed' or 'smoke', got {self.airwake_grid!r}")
             if self.airwake_duration_s is not None:

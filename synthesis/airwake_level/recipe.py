@@ -42,16 +42,17 @@ def half_ranges(run, t0):
     """Half-range of p, q, r [deg/s] and of each pilot stick [%] of a run from ``t0`` [s] (the hold) on."""
     import numpy as np
 
-    from heliship.airwake.level import SIGNALS
+    from heliship.airwake.level import SIGNAL_UNITS
 
     sim = run.simulation
     t = np.asarray(sim.t)
     m = t >= t0 - 1e-9
     out = {}
-    for s in SIGNALS:
-        x = np.asarray(sim[s] if s in "pqr" else sim[f"pilot.{s}"]).ravel()[m]
-        if s in "pqr":
-            x = np.degrees(x)
+    for s, unit in SIGNAL_UNITS.items():
+        if unit == "deg/s":
+            x = np.degrees(np.asarray(sim[s]).ravel()[m])
+        else:
+            x = np.asarray(sim[f"pilot.{s}"]).ravel()[m]
         out[s] = 0.5 * float(np.ptp(x))
     return out
 
@@ -80,12 +81,14 @@ def summarise(rows, factor, wod, reference, what):
     """``level.csv`` rows of one flown level and WOD."""
     import numpy as np
 
+    from heliship.airwake.level import SIGNAL_UNITS
+
     out = []
     for s in rows[0]:
         v = np.array([r[s] for r in rows])
         ref = reference.get(s)
         out.append({"flown": what, "factor": factor, "wod_deg": wod, "signal": s,
-                    "unit": "deg/s" if s in "pqr" else "%", "runs": len(v),
+                    "unit": SIGNAL_UNITS[s], "runs": len(v),
                     "heliship_mean": float(v.mean()), "heliship_min": float(v.min()), "heliship_max": float(v.max()),
                     "seed": math.nan if ref is None else float(ref),
                     "ratio": math.nan if ref is None else float(v.mean() / ref)})
@@ -130,9 +133,9 @@ def main(argv: list[str] | None = None) -> int:
                 stops += st
                 if not runs:
                     raise HelishipError(f"every run at the trial level stopped at {wod:g} deg WOD; give a lower --trial")
-                ref = data.reference[wod].half_range
-                rows += summarise(runs, trial, wod, ref, "trial")
-                measured[wod] = {s: sum(r[s] for r in runs) / len(runs) for s in runs[0]}
+                trial_rows = summarise(runs, trial, wod, data.reference[wod].half_range, "trial")
+                rows += trial_rows
+                measured[wod] = {r["signal"]: r["heliship_mean"] for r in trial_rows}
             k, per = fit_level(measured[data.fit_wod_deg], data.reference[data.fit_wod_deg].half_range,
                                data.fit_signals, trial)
             if not args.no_check:
