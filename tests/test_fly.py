@@ -35,6 +35,11 @@ def _setup(**kw):
     (dict(airwake="none", airwake_file="field.nc"), "airwake_file needs airwake='steady' or 'time-varying'"),
     (dict(airwake_level="loud"), "airwake_level must be"),
     (dict(wind_kt=120.0), r"wind_kt must be in \[0, 80\] kt"),
+    (dict(gusts="dryden"), r"gusts must be one of \[None, 'table51'\], got 'dryden'"),
+    (dict(gusts="table51"), "gusts='table51' flies the Table 5.1 gusts at the CG in the uniform wind: it needs "
+                            "airwake='none', got airwake='time-varying'"),
+    (dict(gusts="table51", airwake="none", wod_deg=45.0), "Table 5.1 has filters for WOD 0, 30 deg, the task "
+                                                          "flies at 45 deg"),
 ])
 def test_validation_errors(kw, match):
     with pytest.raises(ConfigurationError, match=match):
@@ -146,6 +151,24 @@ def test_fly_is_deterministic_and_the_airwake_start_matters():
     ds = a.to_xarray()
     assert ds.attrs["seed"] == 0 and ds.attrs["airwake_start_s"] == 8.0
     assert all("units" in ds[v].attrs for v in ds.data_vars)
+
+
+def test_table51_gusts_at_the_cg_are_the_stochastic_gusts_at_the_setup_level():
+    from heliship.airwake.level import level_factor
+    from heliship.simulation import StochasticGusts
+
+    s = _setup(airwake="none", gusts="table51", airwake_level="seed_hover")
+    p = prepare(s)
+    g = p.gusts(3)
+    assert isinstance(g, StochasticGusts) and g.seed == 3 and g.wod_deg == 30.0 and g.noise == "unit_psd"
+    assert g.scale == level_factor("seed_hover")
+    assert p.airwake(3) is None and prepare(_setup()).gusts(3) is None
+    a, b = fly(s, seed=3), fly(s, seed=4)
+    assert a.completed and b.completed
+    # the gusts enter the run: another noise seed flies another record, the gust record is the filter's
+    assert not np.array_equal(a.simulation.x, b.simulation.x)
+    assert np.abs(a.simulation["w_g"]).max() > 0
+    assert "Table 5.1 CG gusts" in s.label()
 
 
 def test_batch_in_parallel_equals_serial():

@@ -45,12 +45,16 @@ def sas_parts(sas):
 def design_law(sas):
     """The linear law of the SAS flown, for the pilot's design plant: a StateSpace from rigid-body
     states to ``rsas psas ysas`` (None without a SAS); with the FPS, the FPS without its
-    roll-attitude integral (see the comment). For a controller object its ``sys`` (a
+    roll-attitude integral (see the comment). For a controller object its ``pilot_design_law``
+    if it has one (a StateSpace on the 9 rigid-body states, for a law that also measures what
+    the pilot's 9-state design plant does not have, such as ``a_x``), else its ``sys`` (a
     :class:`~heliship.simulation.StateSpaceController`), else the baseline SAS."""
     from heliship.design.plants import baseline_sas, sas_with_fps
 
     if hasattr(sas, "step_function"):
-        K = getattr(sas, "sys", None)
+        K = getattr(sas, "pilot_design_law", None)
+        if K is None:
+            K = getattr(sas, "sys", None)
         return K if K is not None else baseline_sas()
     path, fps = sas_parts(sas)
     if path is None:

@@ -310,6 +310,18 @@ class PreparedFlight:
 
         return AirwakeInLoop(f, mode=self.setup.airwake, start_s=float(start_s), ship_motion=self.trajectory.ship_motion)
 
+    def gusts(self, seed: int = 0):
+        """The Table 5.1 CG gusts of a run (:class:`~heliship.simulation.StochasticGusts`, white noise
+        of ``seed``, at the set-up's level), or None without ``gusts="table51"``."""
+        s = self.setup
+        if s.gusts is None:
+            return None
+        from heliship.airwake.level import level_factor
+        from heliship.simulation import StochasticGusts
+
+        return StochasticGusts(self.task.wod_deg, seed=int(seed), noise="unit_psd",
+                               scale=level_factor(s.airwake_level, float(s.dt_s), what="airwake_level"))
+
     def __repr__(self):
         t = ", ".join(f"{k} {v:.1f} s" for k, v in self.timings.items())
         return (f"<PreparedFlight {self.setup.label()}: pilot at {self.pilot.speeds_kt.min():g}-"
@@ -504,7 +516,7 @@ def fly(setup: FlightSetup, *, seed: int = 0, airwake_start_s: float = 0.0, prep
     ----------
     setup : FlightSetup
     seed : int
-        Realisation of the synthetic airwake (>= 0).
+        Realisation of the synthetic airwake, or of the white noise of ``gusts="table51"`` (>= 0).
     airwake_start_s : float
         Record time at t = 0 [s] (>= 0).
     prepared : PreparedFlight, optional
@@ -532,7 +544,8 @@ def fly(setup: FlightSetup, *, seed: int = 0, airwake_start_s: float = 0.0, prep
     duration = setup.duration_s
     try:
         sim = simulate(p.model, (p.x0, p.u0), duration, dt_s=float(setup.dt_s), controller=p.controllers(),
-                       airwake=wake, wind=p.wind_earth, compile=bool(setup.compile), spot=task.spot,
+                       airwake=wake, gusts=p.gusts(int(seed)), wind=p.wind_earth, compile=bool(setup.compile),
+                       spot=task.spot,
                        progress=progress, name=f"{setup.label()}, seed {seed}, start {airwake_start_s:g} s")
         divergence = None
     except SimulationError as exc:

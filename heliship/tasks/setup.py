@@ -18,10 +18,12 @@ from heliship.errors import ConfigurationError
 from heliship.tasks.library import TASKS, Task
 from heliship.tasks.trajectory import Domain
 
-__all__ = ["AIRWAKE_CASES", "FlightSetup", "check_airwake_file"]
+__all__ = ["AIRWAKE_CASES", "GUST_CASES", "FlightSetup", "check_airwake_file"]
 
 AIRWAKE_CASES = ("none", "steady", "time-varying")
 """The seed's three airwake cases (sec. 4.4): uniform wind, the time mean of the record, the record."""
+GUST_CASES = (None, "table51")
+"""Gusts at the CG besides the airwake: none, or the seed's Table 5.1 shaping filters (sec. 5.3)."""
 
 _KT = 1.6878098571  # ft/s per knot
 _PRESETS = ("jship", "relaxed", "normal", "tight")
@@ -47,6 +49,11 @@ class FlightSetup:
         airwake one of the calibrated synthetic airwakes (0, 30) or, with ``airwake_file``, the
         file's; without (a uniform wind) any angle in [-180, 180].
     airwake : {"none", "steady", "time-varying"}
+    gusts : None or "table51"
+        ``"table51"``: the seed's Table 5.1 gust shaping filters of the WOD (0 or 30 deg) at the
+        centre of gravity, driven by white noise of the run's seed
+        (:class:`~heliship.simulation.StochasticGusts`), at ``airwake_level``; the seed's
+        "stochastic gust" case (sec. 5.3), flown in the uniform wind (needs ``airwake="none"``).
     pilot : str, ScheduledPilot or path
         A crossover preset (``jship``, ``relaxed``, ``normal``, ``tight``: designed in
         :func:`prepare` at every 10 kt over the airspeeds the task needs), a designed
@@ -95,6 +102,7 @@ class FlightSetup:
     task: object
     wod_deg: float | None = None
     airwake: str = "none"
+    gusts: object = None
     pilot: object = "jship"
     sas: object = "baseline"
     wind_kt: float = 30.0
@@ -129,8 +137,21 @@ class FlightSetup:
         if self.airwake_file is not None and self.airwake == "none":
             raise ConfigurationError("airwake_file needs airwake='steady' or 'time-varying' (airwake='none' "
                                      "flies in the uniform wind)")
+        if self.gusts not in GUST_CASES:
+            raise ConfigurationError(f"gusts must be one of {list(GUST_CASES)}, got {self.gusts!r}")
+        if self.gusts is not None and self.airwake != "none":
+            raise ConfigurationError(f"gusts={self.gusts!r} flies the Table 5.1 gusts at the CG in the uniform wind: "
+                                     f"it needs airwake='none', got airwake={self.airwake!r}")
         _check_number("dt_s", self.dt_s, 0.0, 0.05, low_open=True)
         task = self.build_task()
+        if self.gusts is not None:
+            from heliship.airwake.filters import load_airwake_table
+
+            wods = sorted(float(w) for w in load_airwake_table()["filters"])
+            if not any(abs(task.wod_deg - w) < 1e-9 for w in wods):
+                raise ConfigurationError(f"gusts={self.gusts!r}: Table 5.1 has filters for WOD "
+                                         f"{', '.join(f'{w:g}' for w in wods)} deg, the task flies at "
+                                         f"{task.wod_deg:g} deg")
         if self.t_final_s is not None:
             _check_number("t_final_s", self.t_final_s, 0.0, 3600.0, low_open=True)
             if float(self.t_final_s) < 2 * float(self.dt_s):
@@ -251,7 +272,8 @@ class FlightSetup:
         name = self.task.name if isinstance(self.task, Task) else self.task
         pil = self.pilot if isinstance(self.pilot, str) else getattr(self.pilot, "preset", "pilot")
         wod = self.build_task().wod_deg
-        return f"{name}, WOD {wod:g} deg, {self.airwake} airwake, {pil} pilot"
+        wake = "Table 5.1 CG gusts" if self.gusts == "table51" else f"{self.airwake} airwake"
+        return f"{name}, WOD {wod:g} deg, {wake}, {pil} pilot"
 
     def __repr__(self) -> str:
         return (f"FlightSetup({self.label()}, SAS {self.sas if isinstance(self.sas, str) else type(self.sas).__name__}, "
