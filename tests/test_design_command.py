@@ -24,14 +24,14 @@ def test_list_names_every_recipe_with_its_description(capsys):
     code, out, _ = run(capsys, "design", "--list")
     assert code == 0
     rows = [ln.split(maxsplit=1) for ln in out.strip().splitlines()]
-    assert [r[0] for r in rows] == synthesis.recipes() == ["airwake_level", "airwake_spot8", "hinf_sas", "pilot_flights", "sas_30kt", "shipboard_ch4", "task_matrix",
-                                                                 "validation_ballin", "wod_envelope_lha_spot8"]
+    assert [r[0] for r in rows] == synthesis.recipes() == ["airwake_level", "airwake_spot8", "hinf_sas", "pilot_flights", "sas_30kt", "sas_in_the_loop", "shipboard_ch4",
+                                                                 "task_matrix", "validation_ballin", "wod_envelope_lha_spot8"]
     for name, desc in rows:
         assert desc == synthesis.describe(name) and len(desc) > 20
 
 
-@pytest.mark.parametrize("name", ["airwake_level", "airwake_spot8", "hinf_sas", "pilot_flights", "sas_30kt", "shipboard_ch4", "task_matrix",
-                                  "validation_ballin", "wod_envelope_lha_spot8"])
+@pytest.mark.parametrize("name", ["airwake_level", "airwake_spot8", "hinf_sas", "pilot_flights", "sas_30kt", "sas_in_the_loop", "shipboard_ch4",
+                                  "task_matrix", "validation_ballin", "wod_envelope_lha_spot8"])
 def test_recipe_protocol(name, capsys):
     mod = synthesis.load(name)
     assert isinstance(mod.DESCRIPTION, str) and mod.DESCRIPTION == synthesis.describe(name)

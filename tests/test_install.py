@@ -20,7 +20,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-RECIPES = ("airwake_level", "airwake_spot8", "hinf_sas", "pilot_flights", "sas_30kt", "shipboard_ch4", "task_matrix", "validation_ballin",
+RECIPES = ("airwake_level", "airwake_spot8", "hinf_sas", "pilot_flights", "sas_30kt", "sas_in_the_loop", "shipboard_ch4", "task_matrix", "validation_ballin",
            "wod_envelope_lha_spot8")
 
 

@@ -1,0 +1,69 @@
+"""Wall time of the SAS-in-the-loop study (``heliship design sas_in_the_loop``) as a user runs it.
+
+The study runs in a fresh process of the installed command, from a temporary directory, after
+the baseline measured in the same run: the ``heliship trim`` of the README (the 15-point sweep,
+a fresh process), as in ``bench_recipes.py``. The ratio shows the study as a multiple of a fixed
+piece of work, comparable across loads and machines. From the study's ``summary.json`` and
+``runs.csv``: the wall time per control law (its pilot designs, builds and runs), the seconds
+flown and the wall time spent flying.
+
+    python benchmarks/bench_sas_in_the_loop.py           # the smoke study (baseline and optimised SAS)
+    python benchmarks/bench_sas_in_the_loop.py --full    # the full study (long)
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import platform
+import sys
+import tempfile
+from pathlib import Path
+
+from bench_recipes import heliship_command, timed
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--full", action="store_true", help="the full study instead of the smoke one")
+    ap.add_argument("--keep", default=None, help="copy the study's output folder here (must not exist)")
+    a = ap.parse_args(argv)
+    if a.keep and Path(a.keep).exists():
+        ap.error(f"--keep {a.keep}: exists")
+    exe = heliship_command()
+    load = os.getloadavg() if hasattr(os, "getloadavg") else (float("nan"),) * 3
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, {platform.python_implementation()} "
+          f"{platform.python_version()}; load average at start {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f}")
+    with tempfile.TemporaryDirectory() as d:
+        base = timed([exe, "trim", "-o", str(Path(d) / "trim.csv"), "--quiet"], d)
+        print(f"{'baseline: heliship trim (15 speeds)':44s} {base:8.1f} s   ratio 1.0")
+        cmd = [exe, "design", "sas_in_the_loop", "-q", "-o", "out"]
+        if not a.full:
+            cmd += ["--smoke", "--laws", "baseline,optimized"]
+        wall = timed(cmd, d)
+        size = "full" if a.full else "smoke"
+        print(f"{f'sas_in_the_loop ({size})':44s} {wall:8.1f} s   ratio {wall / base:.1f}")
+        out = Path(d) / "out"
+        summary = json.loads((out / "summary.json").read_text())
+        with open(out / "runs.csv", newline="") as fh:
+            rows = list(csv.DictReader(fh))
+        flown = sum(float(r["flown_s"]) for r in rows if r["flown_s"])
+        flying = sum(float(r["wall_time_s"]) for r in rows if r.get("wall_time_s"))
+        print(f"  {len(rows)} runs, {flown:.0f} s flown in {flying:.1f} s of wall time "
+              f"({flown / max(flying, 1e-9):.1f} x real time); {summary['stopped']} stopped")
+        for law, t in summary["wall_time_s"]["laws"].items():
+            print(f"  {law:12s} {t:8.1f} s (pilot designs, step builds, runs)")
+        if a.keep:
+            import shutil
+
+            shutil.copytree(out, a.keep)
+            print(f"  output kept in {a.keep}")
+    load = os.getloadavg() if hasattr(os, "getloadavg") else (float("nan"),) * 3
+    print(f"load average at end {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

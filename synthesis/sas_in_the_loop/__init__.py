@@ -1,0 +1,1 @@
+"""The sas_in_the_loop recipe (see recipe.py and README.md)."""
