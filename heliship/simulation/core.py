@@ -316,7 +316,9 @@ def simulate(model, initial, t_final_s, *, dt_s=0.01, controls=None, controller=
     # ---- operating point for the controllers (every measurable signal at the start)
     op = {nm: float(v) for nm, v in zip(model.state_names, x0)}
     ext_b0 = pen.ext(x0, wake.record_time(0.0)) if pen is not None else None
-    g0 = gust_ext[0] + (np.asarray(gfilter.C, float) @ xg0 if gfilter is not None and xg0.size else 0.0)
+    # the stochastic gust filters' initial output is left out: the operating point is the trim the
+    # controllers were designed about, the same for every noise seed (so one built step serves them)
+    g0 = gust_ext[0]
     y0 = model.outputs_fn(x0, pilot[0], g0 if np.size(g0) == 6 else np.zeros(6),
                           np.zeros(model.n_ext) if ext_b0 is None else ext_b0, wind_e)
     op.update(dict(zip(model.output_names, np.asarray(y0, float).ravel())))
