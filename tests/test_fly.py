@@ -171,6 +171,36 @@ def test_table51_gusts_at_the_cg_are_the_stochastic_gusts_at_the_setup_level():
     assert "Table 5.1 CG gusts" in s.label()
 
 
+def _ax_law():
+    """A law measuring a_x, an output the turbulence at t = 0 changes (a small pitch gain)."""
+    import control as ct
+
+    from heliship.design.plants import baseline_sas
+    from heliship.simulation import StateSpaceController
+
+    c = StateSpaceController(ct.ss([], [], [], [[-0.05]], inputs=["a_x"], outputs=["psas"]), name="sas")
+    c.pilot_design_law = baseline_sas()
+    return c
+
+
+@pytest.mark.parametrize("kw, runs", [
+    (dict(airwake="none", gusts="table51"), [dict(seed=0), dict(seed=5)]),
+    (dict(), [dict(airwake_start_s=0.0), dict(airwake_start_s=8.0)]),
+])
+def test_one_step_serves_every_noise_seed_and_airwake_start(kw, runs):
+    # the controllers' operating point is the trim, not the turbulence at t = 0 (heliship.simulate)
+    s = _setup(t_final_s=0.05, sas=_ax_law(), **kw)
+    p = prepare(s)
+
+    def steps():
+        return {k for k in p.model._cache if isinstance(k, tuple) and k[0] == "simulation_step"}
+
+    fly(s, prepared=p, **runs[0])
+    before = steps()
+    r = fly(s, prepared=p, **runs[1])
+    assert r.completed and steps() == before
+
+
 def test_batch_in_parallel_equals_serial():
     s = _setup()
     par = fly_batch(s, 2, airwake_starts_s=[0.0, 8.0], n_workers=2)

@@ -313,14 +313,13 @@ def simulate(model, initial, t_final_s, *, dt_s=0.01, controls=None, controller=
             from ..airwake.ship import load_ship
 
             spot_ship = load_ship("lha").spot_position(spot, 0.0)
-    # ---- operating point for the controllers (every measurable signal at the start)
+    # ---- operating point for the controllers (every measurable signal at the start): the trim the
+    # laws were designed about, so the initial output of the stochastic gust filters and the
+    # airwake at the start are left out (the same for every noise seed and record start, so one
+    # built step serves them all)
     op = {nm: float(v) for nm, v in zip(model.state_names, x0)}
-    ext_b0 = pen.ext(x0, wake.record_time(0.0)) if pen is not None else None
-    # the stochastic gust filters' initial output is left out: the operating point is the trim the
-    # controllers were designed about, the same for every noise seed (so one built step serves them)
     g0 = gust_ext[0]
-    y0 = model.outputs_fn(x0, pilot[0], g0 if np.size(g0) == 6 else np.zeros(6),
-                          np.zeros(model.n_ext) if ext_b0 is None else ext_b0, wind_e)
+    y0 = model.outputs_fn(x0, pilot[0], g0 if np.size(g0) == 6 else np.zeros(6), np.zeros(model.n_ext), wind_e)
     op.update(dict(zip(model.output_names, np.asarray(y0, float).ravel())))
     op.update({nm: float(v) for nm, v in zip(STICK_INPUTS, pilot[0])})
     from ..airwake.penetration import ShipMotion
