@@ -14,10 +14,8 @@ hold, as ``airwake_level``) through each law of :mod:`.laws`:
 ``hinf_seed8`` the same problem on the seed's 8-state design model.
 
 Each law flies with the jship pilot designed on it (same crossovers: pilot tracking held
-fixed; ``--pilots`` adds other presets, by default ``normal``; the seed's decoupled axes, or the
-coupled design within 10 % of the crossovers where the decoupled one cannot reach them,
-:func:`pilot_for`), its commands limited to the 10 % SAS authority, its measurements taken from
-the nonlinear model's outputs, and discretised at the 0.01 s step. Two kinds of turbulence: the
+fixed; ``--pilots`` adds other presets, by default ``normal``), its commands limited to the 10 % SAS authority, its measurements taken from the
+nonlinear model's outputs, and discretised at the 0.01 s step. Two kinds of turbulence: the
 Table 5.1 gust filters at the CG driven by seeded white noise (``table51``, seeds 0-4) and the
 time-varying synthetic airwake field with gust penetration (``airwake``, record starts 0, 8, 16,
 24, 32 s). Both at the documented default level (``seed_hover``) and, at 30 deg WOD, at the
@@ -150,73 +148,26 @@ def _npz(folder, which):
     return p / f"controller_{which}.npz" if p.is_dir() else p
 
 
-PILOT_TOLERANCE = 0.10   # largest relative crossover error of a coupled pilot flown in place of the decoupled one
-_PILOTS = {}
-_TABLES = {}
-
-
-def pilot_for(law_name, sas, preset, speeds):
-    """``(ScheduledPilot or None, info)``: the preset's pilot designed on the law (cached per law and
-    preset). The seed's decoupled axes first, to 1e-6 rad/s; where a crossover cannot be reached,
-    the coupled 9-state design (one pilot, cross-couplings kept) at its nearest crossovers, flown
-    if every channel is within :data:`PILOT_TOLERANCE` of its target; else None (not flown)."""
-    import heliship
-    from heliship import pilot as P
-    from heliship.design import plants as U
-    from heliship.tasks.afcs import design_law
-
-    key = (law_name, preset, tuple(speeds))
-    if key in _PILOTS:
-        return _PILOTS[key]
-    if tuple(speeds) not in _TABLES:
-        model = U.default_model()
-        _TABLES[tuple(speeds)] = heliship.linear_table(model, reduction="9", gusts=True,
-                                                       sweep=heliship.trim_sweep(model, list(speeds)))
-    table = _TABLES[tuple(speeds)]
-    law = "baseline" if sas == "baseline" else design_law(sas)
-    try:
-        sp = P.design_pilot(table, preset, speeds_kt=list(speeds), sas=law)
-        info = {"structure": "decoupled"}
-    except P.CrossoverError as exc:
-        why = f"decoupled: {exc}"
-        try:
-            sp = P.design_pilot(table, preset, speeds_kt=list(speeds), sas=law, structure="coupled", strict=False)
-        except heliship.errors.HelishipError as exc2:
-            sp, err = None, float("inf")
-            why += f"; coupled: {exc2}"
-        else:
-            t = sp.table
-            err = float(((t.crossover_rad_s - t.target_rad_s).abs() / t.target_rad_s).max())
-            if err > PILOT_TOLERANCE:
-                why += f"; coupled: nearest crossovers {err:.1%} off a target"
-                sp = None
-        info = {"structure": "coupled" if sp is not None else None, "largest_relative_crossover_error": err,
-                "why": why}
-    _PILOTS[key] = (sp, info)
-    return sp, info
-
-
 def fly_case(law_name, sas, wod, gusts, level, pilot, args, pr):
     """Every run of one case: ``(records, rows, pilot table)``; ``([], [row], None)`` when the pilot
-    cannot be designed (:func:`pilot_for`)."""
+    cannot be designed."""
+    from heliship.errors import ConfigurationError
     from heliship.tasks import FlightSetup, fly, prepare
 
     from .analysis import hold_record, run_row
 
     params = dict(SMOKE if args.smoke else HOVER)
     extra = {"airwake_grid": "smoke", "airwake_duration_s": 20.0, "compile": False} if args.smoke else {}
-    kw = dict(task="station_keeping", wod_deg=wod, airwake="time-varying" if gusts == "airwake" else "none",
-              gusts="table51" if gusts == "table51" else None, airwake_level=level[1], sas=sas,
-              task_parameters=params, **extra)
-    speeds = FlightSetup(**kw).validate().design_speeds()
+    setup = FlightSetup(task="station_keeping", wod_deg=wod, airwake="time-varying" if gusts == "airwake" else "none",
+                        gusts="table51" if gusts == "table51" else None, airwake_level=level[1], sas=sas,
+                        pilot=pilot, task_parameters=params, **extra).validate()
     base = {"law": law_name, "pilot": pilot, "wod_deg": wod, "gusts": gusts, "level": level[0], "level_factor": level[1]}
-    sp, info = pilot_for(law_name, sas, pilot, speeds)
-    if sp is None:
-        pr.say(f"{law_name}, {pilot} pilot: not flown ({info['why']})")
+    try:
+        prepared = prepare(setup)
+    except ConfigurationError as exc:   # the pilot preset cannot be designed on this law
+        pr.say(f"{law_name}, {pilot} pilot: not flown ({exc})")
         return [], [{**base, "run": -1, "diverged": True, "stop_time_s": 0.0, "stop_signal": "pilot design",
-                     "stop_message": info["why"]}], None
-    setup = FlightSetup(pilot=sp, **kw).validate()
-    prepared = prepare(setup)
+                     "stop_message": str(exc)}], None
     t0 = sum(ph.duration_s for ph in prepared.trajectory.phases if ph.name != "hold")
     n = args.runs
     records, rows = [], []
@@ -230,7 +181,7 @@ def fly_case(law_name, sas, wod, gusts, level, pilot, args, pr):
         rows.append(row)
         if not r.diverged:
             records.append(rec)
-    table = sp.table.assign(law=law_name, pilot=pilot, structure=info["structure"])
+    table = prepared.pilot.table.assign(law=law_name, pilot=pilot) if hasattr(prepared.pilot, "table") else None
     return records, rows, table
 
 

@@ -189,7 +189,7 @@ def write(folder, cases, rows, laws, levels, predictions, pilot_tables, *, smoke
     """Write every file of the recipe into ``folder``; returns the summary dict (without wall times)."""
     runs = pd.DataFrame(rows)
     if pilot_tables:
-        cols = ["law", "pilot", "structure", "speed_kt", "channel", "target_rad_s", "crossover_rad_s", "phase_margin_deg",
+        cols = ["law", "pilot", "speed_kt", "channel", "target_rad_s", "crossover_rad_s", "phase_margin_deg",
                 "gain_margin_db", "bandwidth_rad_s", "met"]
         pd.concat(list(pilot_tables.values()), ignore_index=True)[cols].to_csv(folder / "pilots.csv", index=False,
                                                                              float_format="%.6g")
