@@ -125,8 +125,8 @@ def test_smoke_run_writes_every_file(recipe, tmp_path):
     for f in ("runs.csv", "cases.csv", "db_change.csv", "prediction.csv", "pilots.csv", "spectra.nc", "summary.json"):
         assert (out / f).is_file(), f
     runs = pd.read_csv(out / "runs.csv")
-    # two laws x two WODs x two kinds of turbulence, one run each
-    assert len(runs) == 8 and set(runs.law) == {"baseline", "optimized"}
+    # two laws x two kinds of turbulence at 30 deg WOD, one run each
+    assert len(runs) == 4 and set(runs.law) == {"baseline", "optimized"} and set(runs.wod_deg) == {30.0}
     assert set(runs.gusts) == {"table51", "airwake"} and set(runs.level) == {"seed_hover"}
     assert runs.rsas_saturated_fraction.between(0, 1).all()
     pil = pd.read_csv(out / "pilots.csv")
@@ -134,9 +134,9 @@ def test_smoke_run_writes_every_file(recipe, tmp_path):
     assert set(pil.law) == {"baseline", "optimized"} and set(pil.pilot) == {"jship"}
     assert np.allclose(pil[pil.met].crossover_rad_s, pil[pil.met].target_rad_s, atol=1e-3)
     db = pd.read_csv(out / "db_change.csv")
-    assert set(db.law) == {"optimized"} and len(db) == 2 * 2 * 7
+    assert set(db.law) == {"optimized"} and len(db) == 2 * 7
     s = json.loads((out / "summary.json").read_text())
-    assert s["runs"] == 8 and s["laws"]["optimized"]["states"] == 12
+    assert s["runs"] == 4 and s["laws"]["optimized"]["states"] == 12
     assert s["levels"] == {"seed_hover": pytest.approx(0.01135)}
     import xarray as xr
 

@@ -199,7 +199,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--runs", type=int, default=None, help="runs per case, 1-5 (default 5; --smoke 1)")
     ap.add_argument("--no-certificate", action="store_true", help="do not fly the certificate level")
     ap.add_argument("--smoke", action="store_true",
-                    help="one run per case, 5.5 s hover, smoke airwake grid, not compiled")
+                    help="30 deg WOD only, one run per case, 5.5 s hover, smoke airwake grid, not compiled")
     ap.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
     args = ap.parse_args(argv)
     from heliship.synthesis import output_folder
@@ -251,7 +251,7 @@ def main(argv: list[str] | None = None) -> int:
                 t_law = time.perf_counter()
                 for pil in args.pilots:
                     for lev in levels:
-                        for wod in WODS:
+                        for wod in (WODS[-1:] if args.smoke else WODS):
                             if lev[0] == "certificate" and wod != 30.0:
                                 continue   # the certificate is of the 30 deg WOD design
                             for gusts in GUSTS:
