@@ -41,6 +41,20 @@ def timed(cmd, cwd):
     return dt
 
 
+def machine_line(when="start") -> str:
+    """The machine and its load average, printed at the start (and end) of every benchmark."""
+    load = os.getloadavg() if hasattr(os, "getloadavg") else (float("nan"),) * 3
+    return (f"machine: {platform.machine()}, {os.cpu_count()} cores, {platform.python_implementation()} "
+            f"{platform.python_version()}; load average at {when} {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f}")
+
+
+def trim_baseline(exe, folder, width=42) -> float:
+    """The benchmarks' baseline: the README's ``heliship trim`` (15 speeds) in a fresh process; prints it."""
+    base = timed([exe, "trim", "-o", str(Path(folder) / "trim.csv"), "--quiet"], folder)
+    print(f"{'baseline: heliship trim (15 speeds)':{width}s} {base:8.1f} s   ratio 1.0")
+    return base
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--full", action="store_true", help="also the full-size runs")
@@ -48,12 +62,9 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     exe = heliship_command()
     names = a.only or list(FULL)
-    load = os.getloadavg() if hasattr(os, "getloadavg") else (float("nan"),) * 3
-    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, {platform.python_implementation()} "
-          f"{platform.python_version()}; load average at start {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f}")
+    print(machine_line())
     with tempfile.TemporaryDirectory() as d:
-        base = timed([exe, "trim", "-o", str(Path(d) / "trim.csv"), "--quiet"], d)
-        print(f"{'baseline: heliship trim (15 speeds)':42s} {base:8.1f} s   ratio 1.0")
+        base = trim_baseline(exe, d)
         for name in names:
             for size, extra in (("smoke", ["--smoke"]), ("full", FULL[name])):
                 if size == "full" and not a.full:

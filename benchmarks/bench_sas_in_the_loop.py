@@ -16,13 +16,11 @@ from __future__ import annotations
 import argparse
 import csv
 import json
-import os
-import platform
 import sys
 import tempfile
 from pathlib import Path
 
-from bench_recipes import heliship_command, timed
+from bench_recipes import heliship_command, machine_line, timed, trim_baseline
 
 
 def main(argv=None) -> int:
@@ -33,12 +31,9 @@ def main(argv=None) -> int:
     if a.keep and Path(a.keep).exists():
         ap.error(f"--keep {a.keep}: exists")
     exe = heliship_command()
-    load = os.getloadavg() if hasattr(os, "getloadavg") else (float("nan"),) * 3
-    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, {platform.python_implementation()} "
-          f"{platform.python_version()}; load average at start {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f}")
+    print(machine_line())
     with tempfile.TemporaryDirectory() as d:
-        base = timed([exe, "trim", "-o", str(Path(d) / "trim.csv"), "--quiet"], d)
-        print(f"{'baseline: heliship trim (15 speeds)':44s} {base:8.1f} s   ratio 1.0")
+        base = trim_baseline(exe, d, width=44)
         cmd = [exe, "design", "sas_in_the_loop", "-q", "-o", "out"]
         if not a.full:
             cmd += ["--smoke", "--laws", "baseline,optimized"]
@@ -60,8 +55,7 @@ def main(argv=None) -> int:
 
             shutil.copytree(out, a.keep)
             print(f"  output kept in {a.keep}")
-    load = os.getloadavg() if hasattr(os, "getloadavg") else (float("nan"),) * 3
-    print(f"load average at end {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f}")
+    print(machine_line("end"))
     return 0
 
 

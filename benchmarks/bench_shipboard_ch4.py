@@ -22,13 +22,12 @@ import argparse
 import csv
 import json
 import os
-import platform
 import sys
 import tempfile
 from pathlib import Path
 
 # the installed command and the timed subprocess, shared with the recipe benchmark (same folder)
-from bench_recipes import heliship_command, timed
+from bench_recipes import heliship_command, machine_line, timed, trim_baseline
 
 
 def main(argv=None) -> int:
@@ -39,12 +38,9 @@ def main(argv=None) -> int:
     ap.add_argument("--starts", type=float, nargs="+", default=None, help="airwake start times [s] of the study")
     a = ap.parse_args(argv)
     exe = heliship_command()
-    load = os.getloadavg() if hasattr(os, "getloadavg") else (float("nan"),) * 3
-    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, {platform.python_implementation()} "
-          f"{platform.python_version()}; load average at start {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f}")
+    print(machine_line())
     with tempfile.TemporaryDirectory() as d:
-        base = timed([exe, "trim", "-o", str(Path(d) / "trim.csv"), "--quiet"], d)
-        print(f"{'baseline: heliship trim (15 speeds)':44s} {base:8.1f} s   ratio 1.0")
+        base = trim_baseline(exe, d, width=44)
         cmd = [exe, "design", "shipboard_ch4", "-q", "-o", "out"] + ([] if a.full else ["--smoke"])
         for g in a.only or []:
             cmd += ["--only", g]

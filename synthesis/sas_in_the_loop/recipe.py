@@ -43,7 +43,6 @@ This file is a study, not part of the library: heliship never imports it.
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 import time
 
