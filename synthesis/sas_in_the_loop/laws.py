@@ -167,7 +167,7 @@ def hinf_controller(K):
     Its ``pilot_design_law`` is the pilot's internal model of it: the stable part of the law
     (the H-infinity controllers have one slow unstable pole, 0.002-0.04 rad/s, which the
     decoupled pilot axes cannot stabilise: the closed loop does, through the other axes),
-    balanced-truncated to :data:`PILOT_LAW_ORDER` states (the 23-state design's law has 48). Its
+    balanced-truncated to :data:`PILOT_LAW_ORDER` states (the rotor23 design's law has 48). Its
     relative error against the law flown, per frequency of :data:`PILOT_LAW_CHECK_RAD_S`, is
     ``pilot_law_error``. The law flown is the whole controller.
     """

@@ -9,7 +9,7 @@ hold, as ``airwake_level``) through each law of :mod:`.laws`:
 
 ``baseline``   the UH-60A SAS of ``models/uh60a/baseline_sas.toml``;
 ``optimized``  the ``sas_30kt`` design (parameters in ``optimized_sas.toml`` or ``--optimized DIR``);
-``hinf``       the ``hinf_sas`` design on the 23-state model (rotor modes kept), synthesised at the
+``hinf``       the ``hinf_sas`` ``rotor23`` design (rotor modes kept), synthesised at the
                start of the run (the recipe's Riccati route) or read from ``--hinf DIR``;
 ``hinf_seed8`` the same problem on the seed's 8-state design model.
 
