@@ -90,6 +90,7 @@ def _laws(args, pr):
 
     from heliship.design import plants as U
     from heliship.synthesis.hinf_sas import recipe as hinf
+    from heliship.synthesis.sas_30kt import recipe as sas30
 
     from . import laws
 
@@ -110,8 +111,8 @@ def _laws(args, pr):
             else:
                 pr.phase(f"{name}: H-infinity synthesis ({which} design model, Riccati)")
                 P, _ = U.plant(30.0, "24" if which == "rotor23" else "8", outputs=("p", "q", "r"))
-                if which == "rotor23":
-                    P = hinf._drop_psi(P)
+                if which == "rotor23":   # the heading removed, as hinf_sas does (exact: it feeds nothing back)
+                    P, _ = sas30.drop_heading(P)
                 _, gopt, res = hinf.design(P, "riccati", wod=30)
                 K = res.K
                 src = f"hinf_sas design() on the {P.nstates}-state model, gamma {res.gamma_achieved:.4g} (optimal {gopt:.4g})"
