@@ -55,6 +55,20 @@ def trim_baseline(exe, folder, width=42) -> float:
     return base
 
 
+def run_study(exe, folder, name, size, options, base, width=44):
+    """Run ``heliship design NAME -q -o out OPTIONS`` in ``folder``, print its wall time and its
+    ratio to the baseline ``base`` [s]; returns ``(wall, out folder, summary.json, runs.csv rows)``."""
+    import csv
+    import json
+
+    wall = timed([exe, "design", name, "-q", "-o", "out", *options], folder)
+    print(f"{f'{name} ({size})':{width}s} {wall:8.1f} s   ratio {wall / base:.1f}")
+    out = Path(folder) / "out"
+    with open(out / "runs.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    return wall, out, json.loads((out / "summary.json").read_text()), rows
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--full", action="store_true", help="also the full-size runs")

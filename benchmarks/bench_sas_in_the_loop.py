@@ -14,13 +14,11 @@ flown and the wall time spent flying.
 from __future__ import annotations
 
 import argparse
-import csv
-import json
 import sys
 import tempfile
 from pathlib import Path
 
-from bench_recipes import heliship_command, machine_line, timed, trim_baseline
+from bench_recipes import heliship_command, machine_line, run_study, trim_baseline
 
 
 def main(argv=None) -> int:
@@ -34,16 +32,8 @@ def main(argv=None) -> int:
     print(machine_line())
     with tempfile.TemporaryDirectory() as d:
         base = trim_baseline(exe, d, width=44)
-        cmd = [exe, "design", "sas_in_the_loop", "-q", "-o", "out"]
-        if not a.full:
-            cmd += ["--smoke", "--laws", "baseline,optimized"]
-        wall = timed(cmd, d)
-        size = "full" if a.full else "smoke"
-        print(f"{f'sas_in_the_loop ({size})':44s} {wall:8.1f} s   ratio {wall / base:.1f}")
-        out = Path(d) / "out"
-        summary = json.loads((out / "summary.json").read_text())
-        with open(out / "runs.csv", newline="") as fh:
-            rows = list(csv.DictReader(fh))
+        options = [] if a.full else ["--smoke", "--laws", "baseline,optimized"]
+        wall, out, summary, rows = run_study(exe, d, "sas_in_the_loop", "full" if a.full else "smoke", options, base)
         flown = sum(float(r["flown_s"]) for r in rows if r["flown_s"])
         flying = sum(float(r["wall_time_s"]) for r in rows if r.get("wall_time_s"))
         print(f"  {len(rows)} runs, {flown:.0f} s flown in {flying:.1f} s of wall time "

@@ -19,15 +19,12 @@ figures are printed:
 from __future__ import annotations
 
 import argparse
-import csv
-import json
 import os
 import sys
 import tempfile
-from pathlib import Path
 
 # the installed command and the timed subprocess, shared with the recipe benchmark (same folder)
-from bench_recipes import heliship_command, machine_line, timed, trim_baseline
+from bench_recipes import heliship_command, machine_line, run_study, trim_baseline
 
 
 def main(argv=None) -> int:
@@ -41,18 +38,12 @@ def main(argv=None) -> int:
     print(machine_line())
     with tempfile.TemporaryDirectory() as d:
         base = trim_baseline(exe, d, width=44)
-        cmd = [exe, "design", "shipboard_ch4", "-q", "-o", "out"] + ([] if a.full else ["--smoke"])
+        options = [] if a.full else ["--smoke"]
         for g in a.only or []:
-            cmd += ["--only", g]
+            options += ["--only", g]
         if a.starts:
-            cmd += ["--starts"] + [f"{v:g}" for v in a.starts]
-        wall = timed(cmd, d)
-        size = "full" if a.full else "smoke"
-        print(f"{f'shipboard_ch4 ({size})':44s} {wall:8.1f} s   ratio {wall / base:.1f}")
-        out = Path(d) / "out"
-        summary = json.loads((out / "summary.json").read_text())
-        with open(out / "runs.csv", newline="") as fh:
-            rows = list(csv.DictReader(fh))
+            options += ["--starts"] + [f"{v:g}" for v in a.starts]
+        wall, out, summary, rows = run_study(exe, d, "shipboard_ch4", "full" if a.full else "smoke", options, base)
         flown = sum(float(r["t_end_s"]) for r in rows)
         fly_wall = sum(float(r["wall_time_s"]) for r in rows)
         flying = float(summary["wall_time_s"]["flying"])

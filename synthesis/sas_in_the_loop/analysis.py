@@ -112,14 +112,14 @@ def band_db(spec_law, spec_base, band=BAND_RAD_S):
     return float(10 * np.log10(a / b)) if a > 0 and b > 0 else math.nan
 
 
-def predicted_rate_psd(law, plant, wod, factor, omega=OMEGA, measured=None):
+def predicted_rate_psd(law, plant, wod, factor, omega=OMEGA):
     """The rate PSD the linear design predicts (DisRnL1's integrand, ``heliship.design.plants.rate_psd``)
     for the SAS ``law`` closed around ``plant`` (no pilot) in the Table 5.1 gusts of ``wod`` at
     ``factor`` on the unit-PSD sigmas; (deg/s)^2/(rad/s) per rate. For an unstable loop (the
     baseline at 30 kt) this is the frequency-response form, as ``sas_30kt`` uses."""
     from heliship.design import plants as U
 
-    T = U.close_sas(plant, law, measured=tuple(measured or law.input_labels))
+    T = U.close_sas(plant, law, measured=tuple(law.input_labels))
     psd = U.rate_psd(T, U.gust_block(wod), omega)
     return {s: psd[s] * factor ** 2 * (180.0 / np.pi) ** 2 for s in RATES}
 

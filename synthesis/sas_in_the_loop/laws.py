@@ -31,23 +31,28 @@ from heliship.errors import ConfigurationError, ModelDataError
 
 HERE = Path(__file__).resolve().parent
 OPTIMIZED_FILE = HERE / "optimized_sas.toml"
-HINF_FILE = HERE / "hinf_sas.toml"
 LAWS = ("baseline", "optimized", "hinf")
 SAS_NAMES = ("rsas", "psas", "ysas")
 OPT_MEASUREMENTS = ("p", "q", "r", "phi", "theta", "a_x")
 RIGID = ("u", "v", "w", "p", "q", "r", "phi", "theta", "psi")
 
 
-def authority_pct() -> float:
-    """The SAS actuators' authority [%] (the baseline data file's; seed sec. 5.3: 10 %)."""
+def _limits():
+    """The SAS actuators' authority (the baseline data file's; seed sec. 5.3: 10 %) on every command."""
     from heliship.simulation.afcs import sas_authority_pct
 
-    return sas_authority_pct()
-
-
-def _limits():
-    a = authority_pct()
+    a = sas_authority_pct()
     return {c: {"position": (-a, a)} for c in SAS_NAMES}
+
+
+def _design_file(path, in_folder, what, hint):
+    """``path``, or ``path / in_folder`` for a recipe's output folder; the error names ``what``."""
+    p = Path(path)
+    if p.is_dir():
+        p = p / in_folder
+    if not p.is_file():
+        raise ConfigurationError(f"{what}: no file {p} ({hint})")
+    return p
 
 
 # ---------------------------------------------------------------------- design files
@@ -56,12 +61,8 @@ def read_optimized(path=None) -> dict:
     ``{value, source}``), or a ``sas_30kt`` output folder or its ``parameters.json``."""
     from heliship.synthesis.sas_30kt import recipe as sas
 
-    p = Path(path) if path is not None else OPTIMIZED_FILE
-    if p.is_dir():
-        p = p / "parameters.json"
-    if not p.is_file():
-        raise ConfigurationError(f"optimised SAS: no file {p} (a sas_30kt output folder, its parameters.json "
-                                 f"or a TOML like {OPTIMIZED_FILE.name})")
+    p = _design_file(OPTIMIZED_FILE if path is None else path, "parameters.json", "optimised SAS",
+                     f"a sas_30kt output folder, its parameters.json or a TOML like {OPTIMIZED_FILE.name}")
     if p.suffix == ".json":
         params = {k: float(v) for k, v in json.loads(p.read_text()).items()}
     else:
@@ -83,25 +84,14 @@ def read_optimized(path=None) -> dict:
     return params
 
 
-def read_hinf(path=None) -> ct.StateSpace:
+def read_hinf(path, design="seed8") -> ct.StateSpace:
     """The H-infinity controller ``K`` (inputs ``p q r`` [deg/s], outputs ``rsas psas ysas`` [%],
-    ``u = K y`` subtracted at the stick): this recipe's TOML, or a ``hinf_sas`` output folder
-    (``controller_seed8.npz``) or ``.npz`` file."""
-    p = Path(path) if path is not None else HINF_FILE
-    if p.is_dir():
-        p = p / "controller_seed8.npz"
-    if not p.is_file():
-        raise ConfigurationError(f"H-infinity SAS: no file {p} (a hinf_sas output folder, its "
-                                 f"controller_seed8.npz or a TOML like {HINF_FILE.name})")
-    if p.suffix == ".npz":
-        z = np.load(p)
-        mats = {k: np.atleast_2d(np.asarray(z[k], float)) for k in "ABCD"}
-    else:
-        d = tomllib.loads(p.read_text()).get("controller", {})
-        try:
-            mats = {k: np.atleast_2d(np.asarray(d[k], float)) for k in "ABCD"}
-        except (KeyError, TypeError, ValueError):
-            raise ModelDataError(f"{p}: [controller] needs numeric matrices A, B, C, D", path=str(p)) from None
+    ``u = K y`` subtracted at the stick) from a ``hinf_sas`` output folder (its
+    ``controller_{design}.npz``, ``design`` ``"seed8"`` or ``"rotor23"``) or an ``.npz`` file."""
+    p = _design_file(path, f"controller_{design}.npz", "H-infinity SAS",
+                     f"a hinf_sas output folder or its controller_{design}.npz")
+    z = np.load(p)
+    mats = {k: np.atleast_2d(np.asarray(z[k], float)) for k in "ABCD"}
     n = mats["A"].shape[0]
     if mats["A"].shape != (n, n) or mats["B"].shape != (n, 3) or mats["C"].shape != (3, n) or \
             mats["D"].shape != (3, 3):
@@ -189,7 +179,8 @@ def hinf_controller(K):
 
 
 def controller(name, *, optimized=None, hinf=None, wod=30.0):
-    """The ``FlightSetup.sas`` of a law of :data:`LAWS`: ``"baseline"`` or a controller."""
+    """The ``FlightSetup.sas`` of a law of :data:`LAWS`: ``"baseline"`` or a controller (``hinf``: a
+    ``hinf_sas`` output folder or ``.npz`` file, the ``seed8`` design in a folder)."""
     if name == "baseline":
         return "baseline"
     if name == "optimized":
@@ -197,15 +188,6 @@ def controller(name, *, optimized=None, hinf=None, wod=30.0):
     if name == "hinf":
         return hinf_controller(read_hinf(hinf))
     raise ConfigurationError(f"unknown law {name!r}; allowed: {', '.join(LAWS)}")
-
-
-def linear_law(name, *, optimized=None, hinf=None, wod=30.0):
-    """The continuous law of :func:`controller` (StateSpace from its measurements to ``rsas psas ysas``)."""
-    from heliship.design import plants as U
-
-    if name == "baseline":
-        return U.baseline_sas()
-    return controller(name, optimized=optimized, hinf=hinf, wod=wod).sys
 
 
 def _placeholder_plant():

@@ -106,8 +106,8 @@ def _laws(args, pr):
         else:
             which = "rotor23" if name == "hinf" else "seed8"
             if args.hinf:
-                K = laws.read_hinf(_npz(args.hinf, which))
-                src = str(_npz(args.hinf, which))
+                K = laws.read_hinf(args.hinf, which)
+                src = f"{args.hinf} ({which})"
             else:
                 pr.phase(f"{name}: H-infinity synthesis ({which} design model, Riccati)")
                 P, _ = U.plant(30.0, "24" if which == "rotor23" else "8", outputs=("p", "q", "r"))
@@ -141,16 +141,10 @@ def _predictions(laws, levels):
     return out
 
 
-def _npz(folder, which):
-    from pathlib import Path
-
-    p = Path(folder)
-    return p / f"controller_{which}.npz" if p.is_dir() else p
-
-
-def fly_case(law_name, sas, wod, gusts, level, pilot, args, pr):
+def fly_case(law_name, sas, wod, gusts, level, pilot, args, pr, failed):
     """Every run of one case: ``(records, rows, pilot table)``; ``([], [row], None)`` when the pilot
-    cannot be designed."""
+    cannot be designed (the reason kept in ``failed[(law, pilot)]``, so the design is tried once per
+    law and pilot: the task, its speeds and so the pilot are the same in every case)."""
     from heliship.errors import ConfigurationError
     from heliship.tasks import FlightSetup, fly, prepare
 
@@ -162,12 +156,16 @@ def fly_case(law_name, sas, wod, gusts, level, pilot, args, pr):
                         gusts="table51" if gusts == "table51" else None, airwake_level=level[1], sas=sas,
                         pilot=pilot, task_parameters=params, **extra).validate()
     base = {"law": law_name, "pilot": pilot, "wod_deg": wod, "gusts": gusts, "level": level[0], "level_factor": level[1]}
-    try:
-        prepared = prepare(setup)
-    except ConfigurationError as exc:   # the pilot preset cannot be designed on this law
-        pr.say(f"{law_name}, {pilot} pilot: not flown ({exc})")
+    why = failed.get((law_name, pilot))
+    if why is None:
+        try:
+            prepared = prepare(setup)
+        except ConfigurationError as exc:   # the pilot preset cannot be designed on this law
+            why = failed[(law_name, pilot)] = str(exc)
+    if why is not None:
+        pr.say(f"{law_name}, {pilot} pilot: not flown ({why})")
         return [], [{**base, "run": -1, "diverged": True, "stop_time_s": 0.0, "stop_signal": "pilot design",
-                     "stop_message": str(exc)}], None
+                     "stop_message": why}], None
     t0 = sum(ph.duration_s for ph in prepared.trajectory.phases if ph.name != "hold")
     n = args.runs
     records, rows = [], []
@@ -245,7 +243,7 @@ def main(argv: list[str] | None = None) -> int:
                 levels.append(("certificate", cert))
             pr.phase("control laws")
             laws = _laws(args, pr)
-            cases, rows, pilot_tables = {}, [], {}
+            cases, rows, pilot_tables, failed = {}, [], {}, {}
             timings = {}
             for name, (sas, _, _) in laws.items():
                 t_law = time.perf_counter()
@@ -256,7 +254,7 @@ def main(argv: list[str] | None = None) -> int:
                                 continue   # the certificate is of the 30 deg WOD design
                             for gusts in GUSTS:
                                 pr.phase(f"{name}, {pil} pilot: {wod:g} deg WOD, {gusts}, level {lev[0]}")
-                                rec, rw, ptab = fly_case(name, sas, wod, gusts, lev, pil, args, pr)
+                                rec, rw, ptab = fly_case(name, sas, wod, gusts, lev, pil, args, pr, failed)
                                 cases[(name, wod, gusts, lev[0], pil)] = rec
                                 rows += rw
                                 if ptab is not None:

@@ -124,6 +124,16 @@ def histories_dataset(cases):
     return ds
 
 
+def _save(fig, folder, name):
+    """Lay out, write ``folder/name`` and close a figure; returns the name."""
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    fig.savefig(folder / name, dpi=90)
+    plt.close(fig)
+    return name
+
+
 def figures(folder, cases, specs, predictions, laws):
     """Time histories (one run), spectra and the prediction, per WOD and turbulence, for each pilot."""
     import matplotlib
@@ -153,12 +163,9 @@ def figures(folder, cases, specs, predictions, laws):
         axes[-1].set_xlabel("time in the hold [s]")
         fig.suptitle(f"Station keeping over spot 8, 30 kt, {wod:g} deg WOD, {gusts}, level {level}, {pil} pilot "
                      f"(first run)", fontsize=9)
-        fig.tight_layout()
-        fig.savefig(folder / f"histories_{tag}.png", dpi=90)
-        plt.close(fig)
-        written.append(f"histories_{tag}.png")
+        written.append(_save(fig, folder, f"histories_{tag}.png"))
         fig, axes = plt.subplots(2, 4, figsize=(15, 6.5), sharex=True)
-        for ax, s in zip(axes.ravel(), RATES + ("lat", "lon", "col", "ped")[:5]):
+        for ax, s in zip(axes.ravel(), RATES + STICKS):
             for law in laws:
                 a = specs.get((law, wod, gusts, level, pil), {}).get(s)
                 if a is None:
@@ -177,10 +184,7 @@ def figures(folder, cases, specs, predictions, laws):
             ax.set_xlabel("frequency [rad/s]")
         fig.suptitle(f"Composite autospectra, {wod:g} deg WOD, {gusts}, level {level}, {pil} pilot "
                      f"(dotted: linear prediction, SAS closed, no pilot; shaded: 1-10 rad/s)", fontsize=9)
-        fig.tight_layout()
-        fig.savefig(folder / f"spectra_{tag}.png", dpi=90)
-        plt.close(fig)
-        written.append(f"spectra_{tag}.png")
+        written.append(_save(fig, folder, f"spectra_{tag}.png"))
     return written
 
 
