@@ -131,6 +131,8 @@ class PilotController:
         if sorted(outs) != sorted(STICKS):
             raise ConfigurationError(f"PilotController: the pilot's axes drive {outs}; all four sticks are needed once")
         self.n_states = len(INTEGRATORS) + 1 + sum(self._sizes.values())
+        self.state_names = (list(INTEGRATORS) + ["col_hysteresis"]
+                            + [f"{ax}.{n}" for ax, sch in pilot.axes.items() for n in sch.state_names])
 
     # ------------------------------------------------------------------ protocol
     def initial_state(self, operating_point):

@@ -216,21 +216,35 @@ def kinematics(operating_point, state_names=None):
     return J
 
 
-def _vehicle(sys, axis):
-    """A, B (axis controls), G (axis gusts) of the decoupled rigid-body model."""
+VEHICLES = ("rigid", "rotor")
+
+
+def _vehicle(sys, axis, vehicle="rigid"):
+    """A, B (axis controls), G (axis gusts) of the decoupled vehicle model and its state names.
+
+    ``vehicle="rigid"``: the 9-state rigid-body model (a full model is residualised), the axis's
+    states selected. ``"rotor"``: the full model's axis states followed by all its rotor and
+    inflow states, selected without residualisation (the cross-axis rigid-body couplings are
+    dropped as for the rigid model; the rotor keeps its couplings with the axis's states)."""
     from ..linear import residualize
 
     names = list(sys.state_labels)
-    need = AXES[axis]["states"]
+    need = list(AXES[axis]["states"])
     missing = [s for s in need if s not in names]
     if missing:
         raise ConfigurationError(f"the linear model lacks the state(s) {missing} needed by the {axis} "
                                  f"pilot axis (it has {names}); use the 9-state rigid-body model "
                                  f"(linear_table(..., reduction='9')) or the full model")
-    if set(names) != set(RIGID):
-        if not set(RIGID) <= set(names):
-            raise ConfigurationError(f"the linear model lacks rigid-body state(s) "
-                                     f"{sorted(set(RIGID) - set(names))}: the pilot plant needs the 9-state model")
+    if not set(RIGID) <= set(names):
+        raise ConfigurationError(f"the linear model lacks rigid-body state(s) "
+                                 f"{sorted(set(RIGID) - set(names))}: the pilot plant needs the 9-state model")
+    if vehicle == "rotor":
+        extra = [s for s in names if s not in RIGID]
+        if not extra:
+            raise ConfigurationError("vehicle='rotor' needs the full linear model with its rotor and inflow states "
+                                     "(linear_table(..., reduction='full')); this one has only the rigid-body states")
+        need = need + extra
+    elif set(names) != set(RIGID):
         sys = residualize(sys, list(RIGID))
         names = list(sys.state_labels)
     idx = [names.index(s) for s in need]
@@ -251,7 +265,7 @@ def _vehicle(sys, axis):
     B = np.asarray(sys.B)[np.ix_(idx, ib)]
     gi = [GUSTS.index(g) for g in AXES[axis]["gusts"]]
     Gv = np.asarray(G)[np.ix_(idx, gi)]
-    return A, B, Gv, sys
+    return A, B, Gv, need
 
 
 def _sas_block(sas, axis):
@@ -359,7 +373,8 @@ def _gust_block(params, components, gust_filters=None):
 
 
 # --------------------------------------------------------------------------- assembly
-def pilot_plant(linear, axis, *, speed_kt=None, parameters=None, sas="baseline", gust_filters=None):
+def pilot_plant(linear, axis, *, speed_kt=None, parameters=None, sas="baseline", gust_filters=None,
+                vehicle="rigid"):
     """The augmented design plant of one pilot axis.
 
     Parameters
@@ -379,9 +394,16 @@ def pilot_plant(linear, axis, *, speed_kt=None, parameters=None, sas="baseline",
         Gust block (noises -> ``u_g ... r_g``); default by ``parameters.gust_model``:
         :func:`first_order_gusts` (seed Fig. 3.2) or the full Table 5.1 filters, at
         ``parameters.wod_deg``.
+    vehicle : {"rigid", "rotor"}
+        The pilot's internal model of the aircraft: the seed's residualised 9-state rigid body
+        (default), or the axis's rigid-body states with the full model's rotor and inflow
+        states (needs the full linear model). The rotor model is for a SAS whose gains reach
+        the rotor modes: the residualised model misses their lag near the pilot's crossovers.
     """
     if axis not in AXES:
         raise ConfigurationError(f"axis must be one of {tuple(AXES)}, got {axis!r}")
+    if vehicle not in VEHICLES:
+        raise ConfigurationError(f"vehicle must be one of {VEHICLES}, got {vehicle!r}")
     params = parameters if parameters is not None else load_parameters()
     if hasattr(linear, "systems") and hasattr(linear, "at"):
         if speed_kt is None:
@@ -399,8 +421,7 @@ def pilot_plant(linear, axis, *, speed_kt=None, parameters=None, sas="baseline",
         sas = baseline_sas()
     spec = AXES[axis]
     notes = []
-    Ax, Bx, Gx, sys9 = _vehicle(sys, axis)
-    vstates = list(spec["states"])
+    Ax, Bx, Gx, vstates = _vehicle(sys, axis, vehicle)
     nx, m = len(vstates), len(spec["channels"])
     J = kinematics(op, op.get("state_names"))
     kin_cols = ("u", "v", "w", "phi", "theta", "psi")

@@ -178,6 +178,12 @@ def crossover_reach(plant, targets, channel, *, factors=None, weights=None, omeg
                 ok = True
             except CrossoverError as exc:
                 td, ok = exc.best, False
+            if td is None:   # no design of the other channels at this weight: a row of NaN
+                rows.append({"weight": r, "crossover_rad_s": np.nan, "phase_margin_deg": np.nan, "others_met": False,
+                             "gain_at_target_db": np.nan, "slope_below_target_db_per_decade": np.nan,
+                             "peak_db": np.nan, "peak_rad_s": np.nan})
+                loops.append(np.full(omega.size, np.nan, complex))
+                continue
             des = td.design
         else:
             des, ok = design(plant, [r]), True

@@ -69,6 +69,8 @@ class ScheduledPilot:
     preset : str
     parameters : OCMParameters
     structure : {"decoupled", "coupled"}
+    vehicle : {"rigid", "rotor"}
+        The internal model of the aircraft the pilot was designed on.
     designs : list of dict or None
         Per speed, axis -> :class:`~heliship.pilot.tuning.TunedDesign` (not kept in files).
     """
@@ -81,6 +83,7 @@ class ScheduledPilot:
     parameters: OCMParameters
     structure: str = "decoupled"
     sas: str = "baseline"
+    vehicle: str = "rigid"
     designs: list | None = None
     elapsed_s: float = float("nan")
     unmet: list = field(default_factory=list)
@@ -91,7 +94,7 @@ class ScheduledPilot:
         met = t[t.met] if "met" in t else t
         err = float(np.max(np.abs(met.crossover_rad_s - met.target_rad_s))) if len(met) else float("nan")
         n_unmet = int((~t.met).sum()) if "met" in t else 0
-        return (f"<ScheduledPilot preset {self.preset!r} ({self.structure}), {len(self.speeds_kt)} speeds "
+        return (f"<ScheduledPilot preset {self.preset!r} ({self.structure}, {self.vehicle} vehicle), {len(self.speeds_kt)} speeds "
                 f"{self.speeds_kt.min():g}-{self.speeds_kt.max():g} kt, axes {tuple(self.axes)}; largest "
                 f"crossover error {err:.1e} rad/s where met, {n_unmet} channel-speeds not met; phase margins {t.phase_margin_deg.min():.1f}-"
                 f"{t.phase_margin_deg.max():.1f} deg>")
@@ -161,7 +164,7 @@ def _tune_warm_then_cold(plant, targets, tol, r0):
 
 
 def design_pilot(linear, preset="jship", *, speeds_kt=None, structure="decoupled", parameters=None,
-                 sas="baseline", targets=None, tol=1e-6, strict=True, progress=None):
+                 sas="baseline", targets=None, tol=1e-6, strict=True, progress=None, vehicle="rigid"):
     """Tune the OCM pilot at each airspeed to a preset's crossovers.
 
     Parameters
@@ -188,6 +191,9 @@ def design_pilot(linear, preset="jship", *, speeds_kt=None, structure="decoupled
         (``met`` False) and in :attr:`ScheduledPilot.unmet`.
     progress : callable, optional
         Called with a one-line message after each speed.
+    vehicle : {"rigid", "rotor"}
+        The pilot's internal model of the aircraft (:func:`~heliship.pilot.plant.pilot_plant`):
+        the 9-state rigid body (default) or with the rotor and inflow states (a full table).
     """
     if structure not in STRUCTURES:
         raise ConfigurationError(f"structure must be one of {tuple(STRUCTURES)}, got {structure!r}")
@@ -217,7 +223,7 @@ def design_pilot(linear, preset="jship", *, speeds_kt=None, structure="decoupled
     for v in speeds:
         point = {}
         for ax in axes:
-            p = pilot_plant(linear, ax, speed_kt=float(v), parameters=params, sas=sas)
+            p = pilot_plant(linear, ax, speed_kt=float(v), parameters=params, sas=sas, vehicle=vehicle)
             try:
                 td = _tune_warm_then_cold(p, tg, tol, prev.get(ax))
             except CrossoverError as exc:
@@ -267,7 +273,7 @@ def design_pilot(linear, preset="jship", *, speeds_kt=None, structure="decoupled
                           trim=pd.DataFrame(trim_rows, index=pd.Index(speeds, name="speed_kt")),
                           preset=preset if targets is None else "custom", parameters=params,
                           structure=structure, sas="baseline" if isinstance(sas, str) else ("none" if sas is None else "custom"),
-                          designs=designs, elapsed_s=time.perf_counter() - t0, unmet=unmet)
+                          designs=designs, elapsed_s=time.perf_counter() - t0, unmet=unmet, vehicle=vehicle)
 
 
 # --------------------------------------------------------------------------- files
@@ -302,6 +308,7 @@ def write_pilot(pilot, path):
                     {"units": "% for delta_*, rad for phi and theta"})
     ds = xr.Dataset(data, coords=coords, attrs={
         "format": FORMAT_VERSION, "preset": pilot.preset, "structure": pilot.structure, "sas": pilot.sas,
+        "vehicle": pilot.vehicle,
         "parameters": json.dumps(asdict(pilot.parameters)), "axes": ",".join(pilot.axes),
         "description": ("OCM pilot per airspeed: x_dot = A x + B y, stick = C x + D y; y the perceived "
                         "variables (ft, ft/s, rad, rad/s), stick increments in %; interpolate linearly in speed")})
@@ -341,4 +348,4 @@ def read_pilot(path):
         params = OCMParameters(**json.loads(ds.attrs["parameters"]))
         return ScheduledPilot(speeds_kt=speeds, axes=axes, table=pd.DataFrame(rows), trim=trim,
                               preset=ds.attrs["preset"], parameters=params, structure=ds.attrs["structure"],
-                              sas=ds.attrs.get("sas", "baseline"))
+                              sas=ds.attrs.get("sas", "baseline"), vehicle=ds.attrs.get("vehicle", "rigid"))

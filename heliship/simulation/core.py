@@ -317,15 +317,7 @@ def simulate(model, initial, t_final_s, *, dt_s=0.01, controls=None, controller=
     # laws were designed about, so the initial output of the stochastic gust filters and the
     # airwake at the start are left out (the same for every noise seed and record start, so one
     # built step serves them all)
-    op = {nm: float(v) for nm, v in zip(model.state_names, x0)}
-    g0 = gust_ext[0]
-    y0 = model.outputs_fn(x0, pilot[0], g0 if np.size(g0) == 6 else np.zeros(6), np.zeros(model.n_ext), wind_e)
-    op.update(dict(zip(model.output_names, np.asarray(y0, float).ravel())))
-    op.update({nm: float(v) for nm, v in zip(STICK_INPUTS, pilot[0])})
-    from ..airwake.penetration import ShipMotion
-
-    kin_fn = _kinematic_function(model, ship_motion or ShipMotion())
-    op.update(dict(zip(KINEMATIC, np.asarray(kin_fn(x0, 0.0), float).ravel())))
+    op = operating_point(model, x0, pilot[0], gust_ext[0], wind_e, ship_motion)
     t_build = time.perf_counter()
     lookup = None
     if pen is not None and airwake_lookup == "step" and method == "rk4" and wake.outside == "flag" \
@@ -338,16 +330,7 @@ def simulate(model, initial, t_final_s, *, dt_s=0.01, controls=None, controller=
     lay = step.layout
     build_s = time.perf_counter() - t_build
     # ---- initial carry
-    xc0 = np.concatenate([x for _, x in step.controller_fns]) if ctrls else np.zeros(0)
-    c0 = []
-    for c, (fn, xci) in zip(ctrls, step.controller_fns):
-        _, uc = fn(xci, np.array([op[m] for m in c.measurements]), 0.0)
-        c0.append(np.asarray(uc, float).ravel())
-    c0 = np.clip(np.concatenate(c0), lay.lo, lay.hi) if ctrls else np.zeros(0)
-    u_prev0 = pilot[0].copy()
-    for k, a in enumerate(lay.axes):
-        u_prev0[a] += c0[k]
-    X0 = np.concatenate([x0, xg0, xc0, u_prev0, c0])
+    X0 = initial_carry(step, ctrls, op, x0, xg0, pilot[0])
     Pm = np.zeros((lay.n_input, n + 1))
     ps = lay.input_slices()
     Pm[0] = t
@@ -383,6 +366,38 @@ def simulate(model, initial, t_final_s, *, dt_s=0.01, controls=None, controller=
         res.error = msg
         raise SimulationError(msg, time_s=tk, signal=sig, value=val, result=res)
     return res
+
+
+def operating_point(model, x0, pilot0, gust0, wind_e, ship_motion=None):
+    """Every measurable signal at the start state ``x0`` with the sticks ``pilot0`` [%], the CG
+    gusts ``gust0`` and the wind ``wind_e`` [ft/s, earth]: the operating point the controllers'
+    measurements are taken about (:func:`~heliship.simulation.step.build_step`)."""
+    from ..airwake.penetration import ShipMotion
+
+    op = {nm: float(v) for nm, v in zip(model.state_names, x0)}
+    g0 = gust0 if np.size(gust0) == 6 else np.zeros(6)
+    y0 = model.outputs_fn(x0, pilot0, g0, np.zeros(model.n_ext), wind_e)
+    op.update(dict(zip(model.output_names, np.asarray(y0, float).ravel())))
+    op.update({nm: float(v) for nm, v in zip(STICK_INPUTS, pilot0)})
+    kin_fn = _kinematic_function(model, ship_motion or ShipMotion())
+    op.update(dict(zip(KINEMATIC, np.asarray(kin_fn(x0, 0.0), float).ravel())))
+    return op
+
+
+def initial_carry(step, controllers, op, x0, xg0, pilot0):
+    """The step's carry at the start: the state, the gust filters' state, each controller's initial
+    state, and the held inputs and commands (the controllers' first commands, within their limits)."""
+    lay = step.layout
+    xc0 = np.concatenate([x for _, x in step.controller_fns]) if controllers else np.zeros(0)
+    c0 = []
+    for c, (fn, xci) in zip(controllers, step.controller_fns):
+        _, uc = fn(xci, np.array([op[m] for m in c.measurements]), 0.0)
+        c0.append(np.asarray(uc, float).ravel())
+    c0 = np.clip(np.concatenate(c0), lay.lo, lay.hi) if controllers else np.zeros(0)
+    u_prev0 = np.array(pilot0, float)
+    for k, a in enumerate(lay.axes):
+        u_prev0[a] += c0[k]
+    return np.concatenate([x0, xg0, xc0, u_prev0, c0])
 
 
 def _kinematic_function(model, ship_motion):

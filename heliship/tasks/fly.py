@@ -264,15 +264,25 @@ class PreparedFlight:
     def model(self):
         return _model()
 
-    def controllers(self):
-        """[SAS, pilot] simulation controllers (built anew: cheap, and the step is cached by content)."""
+    def controllers(self, *, pilot_nonlinearities=True):
+        """[SAS, pilot] simulation controllers (built anew: cheap, and the step is cached by content);
+        ``pilot_nonlinearities=False``: the pilot without its height deadband and collective hysteresis."""
         from heliship.pilot import PilotController
-
-        pil = PilotController(self.pilot, self.trajectory, deadband_ft=float(self.setup.deadband_ft),
-                              hysteresis_pct=float(self.setup.hysteresis_pct))
         from heliship.tasks.afcs import task_controllers
 
+        on = bool(pilot_nonlinearities)
+        pil = PilotController(self.pilot, self.trajectory, deadband_ft=float(self.setup.deadband_ft) if on else 0.0,
+                              hysteresis_pct=float(self.setup.hysteresis_pct) if on else 0.0)
         return task_controllers(self.setup.sas, self.pilot, self.trajectory) + [pil]
+
+    def loop_modes(self, *, pilot_nonlinearities=False):
+        """The modes of the loop flown (aircraft, stabilisation and pilot) linearised at the start, in
+        the steady wind (:func:`heliship.simulation.loop_modes`). By default the pilot's deadband and
+        hysteresis are left out: at their centre they would open the height loop in the linearisation."""
+        from heliship.simulation import loop_modes
+
+        return loop_modes(self.model, (self.x0, self.u0), controller=self.controllers(
+            pilot_nonlinearities=pilot_nonlinearities), dt_s=float(self.setup.dt_s), wind=self.wind_earth)
 
     def field(self, seed: int = 0):
         """The airwake field (synthetic of realisation ``seed``, or the file); None for ``airwake="none"``."""
