@@ -104,10 +104,40 @@ def test_certificate_level_is_the_unit_variance_level_over_the_boundary_factor(r
     assert cert / level_factor("seed_hover") == pytest.approx(3.46, abs=0.01)
 
 
+def test_a_pilot_designed_with_the_rotor_stabilises_the_optimised_sas_loop(laws):
+    # the flown loop (24-state UH-60A, the optimised SAS, the jship pilot) linearised at the start of
+    # the 30 kt hover: with the pilot designed on the residualised rigid body it has an unstable mode
+    # at 6.7 rad/s living in the roll and pitch rates and the flapping (the runs grow at 5.5-6.8
+    # rad/s); the same pilot preset designed on the model with the rotor states is stable
+    # (heliship's own results)
+    from dataclasses import replace
+
+    from heliship.tasks import FlightSetup, prepare
+
+    recipe = __import__("heliship.synthesis.sas_in_the_loop.recipe", fromlist=["x"])
+    c = laws.controller("optimized")
+    setup = FlightSetup(task="station_keeping", wod_deg=30.0, gusts="table51", sas=c, pilot="jship",
+                        task_parameters=recipe.HOVER, compile=False)
+    modes = {}
+    for label in ("jship", "jship@rotor"):
+        sp, why = recipe.design_pilot_on(c, label, setup)
+        assert why is None, why
+        modes[label] = prepare(replace(setup, pilot=sp)).loop_modes()
+    # the rotor-model pilot's roll crossover is the nearest to 2.75 rad/s there is: within 5 %
+    t = sp.table.set_index("channel")
+    assert t.loc["lat", "crossover_rad_s"] == pytest.approx(2.75, rel=0.05)
+    modes["rigid"], modes["rotor"] = modes["jship"], modes["jship@rotor"]
+    top = modes["rigid"].unstable().iloc[0]
+    assert 6.0 < top.omega_d_rad_s < 7.5 and top.real_1_s > 0.05
+    assert {"p", "q"} & {s.split()[0] for s in top.states.split(", ")}
+    assert modes["rotor"].max_real < 0
+
+
 @pytest.mark.parametrize("args, hint", [
     (["--laws", "pid"], "--laws 'pid': allowed baseline, optimized, hinf, hinf_seed8"),
     (["--runs", "9"], "--runs 9: must be 1-5"),
     (["--pilots", "lazy"], "--pilots"),
+    (["--pilots", "jship@blade"], "optionally with @rotor or @baseline"),
     (["--optimized", "no/such/folder"], "--optimized no/such/folder: no such file or folder"),
 ])
 def test_bad_arguments_stop_before_flying(recipe, tmp_path, capsys, args, hint):
@@ -122,8 +152,16 @@ def test_bad_arguments_stop_before_flying(recipe, tmp_path, capsys, args, hint):
 def test_smoke_run_writes_every_file(recipe, tmp_path):
     out = tmp_path / "sl"
     assert recipe.main(["--smoke", "-q", "--laws", "baseline,optimized", "--no-certificate", "-o", str(out)]) == 0
-    for f in ("runs.csv", "cases.csv", "db_change.csv", "prediction.csv", "pilots.csv", "spectra.nc", "summary.json"):
+    for f in ("runs.csv", "cases.csv", "db_change.csv", "prediction.csv", "pilots.csv", "loops.csv", "spectra.nc",
+              "summary.json"):
         assert (out / f).is_file(), f
+    loops = pd.read_csv(out / "loops.csv").set_index("law")
+    # the loop of each law with its jship pilot, linearised at the start: the pilot stabilises the
+    # baseline SAS (whose own loop at 30 kt is unstable); the optimised SAS with the pilot designed
+    # on the rigid body has the unstable roll-pitch mode near 6.7 rad/s (heliship's own values)
+    assert loops.loc["baseline", "max_real_1_s"] < 0 and loops.loc["baseline", "unstable_modes"] == 0
+    assert loops.loc["optimized", "unstable_modes"] >= 1
+    assert 6.0 < loops.loc["optimized", "top_omega_d_rad_s"] < 7.5
     runs = pd.read_csv(out / "runs.csv")
     # two laws x two kinds of turbulence at 30 deg WOD, one run each
     assert len(runs) == 4 and set(runs.law) == {"baseline", "optimized"} and set(runs.wod_deg) == {30.0}

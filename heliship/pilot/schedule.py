@@ -227,7 +227,7 @@ def design_pilot(linear, preset="jship", *, speeds_kt=None, structure="decoupled
             try:
                 td = _tune_warm_then_cold(p, tg, tol, prev.get(ax))
             except CrossoverError as exc:
-                if strict:
+                if strict or exc.best is None:   # no design at all to keep
                     raise
                 td = exc.best
                 td.met = False

@@ -90,9 +90,11 @@ def _pilot(setup, task, progress):
     p = setup.pilot
     if isinstance(p, str) and not p.endswith(".nc"):
         speeds = setup.design_speeds(task)
-        key = (p, tuple(speeds), _sas_key(setup.sas))
+        vehicle = setup.pilot_vehicle
+        key = (p, tuple(speeds), _sas_key(setup.sas), vehicle)
         if key not in _PILOTS:
-            tkey = tuple(speeds)
+            reduction = "9" if vehicle == "rigid" else "full"
+            tkey = (tuple(speeds), reduction)
             model = _model()
             if tkey not in _TABLES:
                 import heliship
@@ -100,15 +102,15 @@ def _pilot(setup, task, progress):
                 if progress:
                     progress(f"trimming and linearising at {speeds[0]:g}-{speeds[-1]:g} kt ...")
                 sweep = heliship.trim_sweep(model, speeds)
-                _TABLES[tkey] = heliship.linear_table(model, reduction="9", gusts=True, sweep=sweep)
+                _TABLES[tkey] = heliship.linear_table(model, reduction=reduction, gusts=True, sweep=sweep)
             sas = _sas_statespace(setup.sas)
-            cached = _pilot_cache_file(p, speeds, _TABLES[tkey], sas)
+            cached = _pilot_cache_file(p, speeds, _TABLES[tkey], sas, vehicle)
             sp = _read_cached_pilot(cached)
             if sp is None:
                 if progress:
-                    progress(f"designing the {p} pilot at {', '.join(f'{v:g}' for v in speeds)} kt ...")
+                    progress(f"designing the {p} pilot ({vehicle} vehicle) at {', '.join(f'{v:g}' for v in speeds)} kt ...")
                 try:
-                    sp = design_pilot(_TABLES[tkey], p, speeds_kt=speeds, sas=sas)
+                    sp = design_pilot(_TABLES[tkey], p, speeds_kt=speeds, sas=sas, vehicle=vehicle)
                 except CrossoverError as exc:
                     raise ConfigurationError(f"pilot preset {p!r} cannot be designed for task {task.name!r} "
                                              f"(speeds {speeds[0]:g}-{speeds[-1]:g} kt): {exc}") from None
@@ -126,11 +128,11 @@ def _pilot(setup, task, progress):
     return sp
 
 
-def _pilot_cache_file(preset, speeds, table, sas):
+def _pilot_cache_file(preset, speeds, table, sas, vehicle="rigid"):
     """Where a designed pilot is kept on disk (``$HELISHIP_CACHE/pilots``), or None when
     ``HELISHIP_PILOT_CACHE=0``. The name hashes everything the design depends on: the preset's
     targets, the OCM parameters, the speeds, every linear model of the table, the SAS and the
-    source of :mod:`heliship.pilot`, so a changed model or design code never finds an old pilot."""
+    source of :mod:`heliship.pilot` and the vehicle model, so a changed model or design code never finds an old pilot."""
     import hashlib
     import os
 
@@ -141,7 +143,7 @@ def _pilot_cache_file(preset, speeds, table, sas):
     from heliship.pilot import load_parameters, load_preset
 
     h = hashlib.sha256(repr((preset, tuple(speeds), sorted(load_preset(preset).items()),
-                             repr(load_parameters()))).encode())
+                             repr(load_parameters()), str(vehicle))).encode())
     for sys in table.systems:
         for M in (sys.A, sys.B, sys.C, sys.D):
             h.update(np.ascontiguousarray(M, float).tobytes())

@@ -92,6 +92,11 @@ class FlightSetup:
         Phase-parameter overrides (:class:`~heliship.tasks.Task` ``parameters``).
     pilot_speeds_kt : sequence of float, optional
         Design speeds of a preset pilot (default every 10 kt covering the task's airspeeds).
+    pilot_vehicle : {"rigid", "rotor"}
+        The internal model of the aircraft a preset pilot is designed on
+        (:func:`~heliship.pilot.plant.pilot_plant`): the seed's residualised 9-state rigid body
+        (default) or with the rotor and inflow states, for a stabilisation whose gains reach the
+        rotor modes (check with :meth:`PreparedFlight.loop_modes`).
     compile : bool
         Compile the simulation step to C (cached on disk; the first build of a configuration
         takes about a minute, then runs are about twice as fast).
@@ -116,6 +121,7 @@ class FlightSetup:
     t_final_s: float | None = None
     task_parameters: object = None
     pilot_speeds_kt: object = None
+    pilot_vehicle: str = "rigid"
     compile: bool = True
     deadband_ft: float = 0.5
     hysteresis_pct: float = 0.5
@@ -201,6 +207,10 @@ class FlightSetup:
             if p not in presets:
                 raise ConfigurationError(f"unknown pilot preset {p!r}; presets: {', '.join(presets)} "
                                          f"(or a ScheduledPilot or a pilot file .nc)")
+            from heliship.pilot.plant import VEHICLES
+
+            if self.pilot_vehicle not in VEHICLES:
+                raise ConfigurationError(f"pilot_vehicle must be one of {', '.join(VEHICLES)}, got {self.pilot_vehicle!r}")
             speeds = self.design_speeds(task)
             if speeds[-1] > 140.0 + 1e-9:
                 raise ConfigurationError(f"task {task.name!r} needs {task.airspeed_range_kt()[1]:.1f} kt; the pilot "
@@ -210,6 +220,9 @@ class FlightSetup:
             if not Path(p).is_file():
                 raise ConfigurationError(f"pilot file not found: {p}")
             return  # its speeds are checked when it is read (prepare)
+        if self.pilot_vehicle != "rigid":
+            raise ConfigurationError("pilot_vehicle is for a pilot preset designed here; a designed pilot keeps "
+                                     "the vehicle it was designed on")
         if hasattr(p, "speeds_kt") and hasattr(p, "axes"):
             task.check_speeds(p.speeds_kt, what=f"pilot {getattr(p, 'preset', '')!r} schedule")
             return

@@ -13,9 +13,20 @@ hold, as ``airwake_level``) through each law of :mod:`.laws`:
                start of the run (the recipe's Riccati route) or read from ``--hinf DIR``;
 ``hinf_seed8`` the same problem on the seed's 8-state design model.
 
-Each law flies with the jship pilot designed on it (same crossovers: pilot tracking held
-fixed; ``--pilots`` adds other presets, by default ``normal``), its commands limited to the 10 % SAS authority, its measurements taken from the
-nonlinear model's outputs, and discretised at the 0.01 s step. Two kinds of turbulence: the
+Each law flies with the pilots of ``--pilots`` (default ``jship,normal,jship@rotor,jship@baseline``):
+
+``jship``, ``normal``  the preset designed on the law (same crossovers: pilot tracking held fixed),
+                       on the seed's residualised rigid-body model;
+``jship@rotor``        the preset designed on the law on the model with the rotor and inflow
+                       states (for laws whose gains reach the rotor modes);
+``jship@baseline``     the preset designed on the baseline SAS, flown unchanged with every law
+                       (the pilot's gains held fixed instead of its crossovers).
+
+A pilot is flown when every crossover is within 5 % of its target. The laws' commands are
+limited to the 10 % SAS authority, their measurements taken from the nonlinear model's outputs,
+and discretised at the 0.01 s step. Before flying, the loop of each law and pilot is linearised
+at the start (:meth:`PreparedFlight.loop_modes`): an unstable mode there names the frequency and
+the states of a divergence before it is flown. Two kinds of turbulence: the
 Table 5.1 gust filters at the CG driven by seeded white noise (``table51``, seeds 0-4) and the
 time-varying synthetic airwake field with gust penetration (``airwake``, record starts 0, 8, 16,
 24, 32 s). Both at the documented default level (``seed_hover``) and, at 30 deg WOD, at the
@@ -24,7 +35,10 @@ level where the ``sas_30kt`` limits certificate says every DisRnL1 and RmsAcG1 c
 
 Written to ``-o DIR`` (replaced as a whole once everything is written):
 
-``pilots.csv``     the pilot designed on each law: crossovers, margins, bandwidth per channel.
+``pilots.csv``     the pilot flown with each law (the law or the baseline it was designed on, its
+                   vehicle model): crossovers, margins, bandwidth per channel of its design.
+``loops.csv``      per law, pilot and WOD: the loop's modes at the start (largest real part, the
+                   most unstable mode's frequency and states) against how its runs ended.
 ``runs.csv``       one row per run: how it ended (stop time, signal), SAS saturation fraction,
                    command RMS and peak, the pilot's 0.2-2 Hz activity, rate RMS, hover score.
 ``cases.csv``      the runs of a case averaged (law, WOD, gusts, level).
@@ -46,6 +60,8 @@ import argparse
 import sys
 import time
 
+import numpy as np
+
 DESCRIPTION = ("the baseline, optimised and H-infinity SAS flown by the OCM pilot over LHA spot 8 at 30 kt "
                "in the Table 5.1 gusts and the airwake (seed secs. 5.3-5.4, Figs. 5.23-5.30)")
 HOVER = {"lead_in_speed": 0.0, "hold_time": 40.0}
@@ -55,6 +71,7 @@ SEEDS = (0, 1, 2, 3, 4)                   # white-noise seeds of the Table 5.1 r
 GUSTS = ("table51", "airwake")
 WODS = (0.0, 30.0)
 LAWS = ("baseline", "optimized", "hinf", "hinf_seed8")
+DEFAULT_PILOTS = ("jship", "normal", "jship@rotor", "jship@baseline")
 
 
 def certificate_level(optimized=None):
@@ -141,31 +158,105 @@ def _predictions(laws, levels):
     return out
 
 
-def fly_case(law_name, sas, wod, gusts, level, pilot, args, pr, failed):
+PILOT_VARIANTS = ("rigid", "rotor", "baseline")
+
+
+def pilot_spec(label):
+    """``(preset, variant)`` of a ``--pilots`` entry. ``jship``: designed on each law on the seed's
+    residualised rigid body (variant ``rigid``); ``jship@rotor``: designed on each law on the model
+    with the rotor and inflow states; ``jship@baseline``: designed once on the baseline SAS and
+    flown unchanged with every law (its gains held fixed instead of its crossovers: a pilot who
+    does not adapt to the new SAS)."""
+    preset, _, variant = label.partition("@")
+    return preset, variant or "rigid"
+
+
+PILOT_TOLERANCE = 0.05    # a pilot is flown when every crossover is within 5 % of its target
+
+
+_TABLES = {}
+
+
+def design_pilot_on(sas, label, setup):
+    """The pilot ``label`` (a preset, optionally ``@rotor``) designed on the stabilisation ``sas`` at
+    the set-up's design speeds: ``(ScheduledPilot, None)``, or ``(None, reason)`` when no design has
+    every crossover within :data:`PILOT_TOLERANCE` of its target. Where the exact target is out of
+    reach the nearest design is kept (``met`` False in its table): with the optimised SAS the roll
+    loop of the rotor-model pilot stays within 0.3 dB of 0 dB from 2.7 to 23 rad/s, so no weight
+    puts the crossover exactly at 2.75 rad/s."""
+    import heliship
+    from heliship.design.plants import default_model
+    from heliship.pilot import design_pilot
+    from heliship.tasks.afcs import design_law
+
+    preset, variant = pilot_spec(label)
+    vehicle = "rotor" if variant == "rotor" else "rigid"
+    if variant == "baseline":
+        sas = "baseline"
+    speeds = setup.design_speeds()
+    red = "9" if vehicle == "rigid" else "full"
+    key = (tuple(speeds), red)
+    if key not in _TABLES:
+        model = default_model()
+        _TABLES[key] = heliship.linear_table(model, reduction=red, gusts=True, sweep=heliship.trim_sweep(model, speeds))
+    law = "baseline" if isinstance(sas, str) and sas == "baseline" else design_law(sas)
+    try:
+        sp = design_pilot(_TABLES[key], preset, speeds_kt=speeds, sas=law, vehicle=vehicle, strict=False)
+    except Exception as exc:   # noqa: BLE001 - a failed design is a finding of the study, kept with its reason
+        return None, f"{type(exc).__name__}: {exc}"
+    t = sp.table
+    rel = (t.crossover_rad_s - t.target_rad_s).abs() / t.target_rad_s
+    if not np.all(np.isfinite(rel)) or float(rel.max()) > PILOT_TOLERANCE:
+        worst = t.loc[rel.idxmax()] if np.any(np.isfinite(rel)) else t.iloc[0]
+        return None, (f"no {label} pilot within {PILOT_TOLERANCE:.0%} of its crossovers: {worst.channel} "
+                      f"{worst.crossover_rad_s:.3g} rad/s against {worst.target_rad_s:g} ({'; '.join(sp.unmet)})")
+    return sp, None
+
+
+def fly_case(law_name, sas, wod, gusts, level, pilot, args, pr, failed, loops=None, designed=None):
     """Every run of one case: ``(records, rows, pilot table)``; ``([], [row], None)`` when the pilot
     cannot be designed (the reason kept in ``failed[(law, pilot)]``, so the design is tried once per
-    law and pilot: the task, its speeds and so the pilot are the same in every case)."""
+    law and pilot: the task, its speeds and so the pilot are the same in every case). ``loops``:
+    a dict that gets the modes of the loop flown (:meth:`PreparedFlight.loop_modes`) per law,
+    pilot and WOD, once; ``designed``: a dict of the pilots designed (:func:`design_pilot_on`) per
+    law and pilot."""
+    from dataclasses import replace
+
     from heliship.errors import ConfigurationError
     from heliship.tasks import FlightSetup, fly, prepare
 
     from .analysis import hold_record, run_row
 
+    designed = {} if designed is None else designed
     params = dict(SMOKE if args.smoke else HOVER)
     extra = {"airwake_grid": "smoke", "airwake_duration_s": 20.0, "compile": False} if args.smoke else {}
     setup = FlightSetup(task="station_keeping", wod_deg=wod, airwake="time-varying" if gusts == "airwake" else "none",
                         gusts="table51" if gusts == "table51" else None, airwake_level=level[1], sas=sas,
-                        pilot=pilot, task_parameters=params, **extra).validate()
+                        pilot=pilot_spec(pilot)[0], task_parameters=params, **extra).validate()
     base = {"law": law_name, "pilot": pilot, "wod_deg": wod, "gusts": gusts, "level": level[0], "level_factor": level[1]}
     why = failed.get((law_name, pilot))
     if why is None:
-        try:
-            prepared = prepare(setup)
-        except ConfigurationError as exc:   # the pilot preset cannot be designed on this law
-            why = failed[(law_name, pilot)] = str(exc)
+        preset, variant = pilot_spec(pilot)
+        dkey = ("baseline", preset) if variant == "baseline" else (law_name, pilot)   # one design for every law
+        if dkey not in designed:
+            pr.say(f"{law_name}: designing the {pilot} pilot")
+            designed[dkey] = design_pilot_on(sas, pilot, setup)
+        sp, why = designed[dkey]
+        if why is None:
+            try:
+                setup = replace(setup, pilot=sp)
+                prepared = prepare(setup)
+            except ConfigurationError as exc:
+                why = str(exc)
+        if why is not None:
+            failed[(law_name, pilot)] = why
     if why is not None:
         pr.say(f"{law_name}, {pilot} pilot: not flown ({why})")
         return [], [{**base, "run": -1, "diverged": True, "stop_time_s": 0.0, "stop_signal": "pilot design",
                      "stop_message": why}], None
+    if loops is not None and (law_name, pilot, wod) not in loops:
+        pr.say(f"{law_name}, {pilot} pilot, {wod:g} deg WOD: the loop's modes at the start")
+        loops[(law_name, pilot, wod)] = prepared.loop_modes()
     t0 = sum(ph.duration_s for ph in prepared.trajectory.phases if ph.name != "hold")
     n = args.runs
     records, rows = [], []
@@ -179,7 +270,8 @@ def fly_case(law_name, sas, wod, gusts, level, pilot, args, pr, failed):
         rows.append(row)
         if not r.diverged:
             records.append(rec)
-    table = prepared.pilot.table.assign(law=law_name, pilot=pilot) if hasattr(prepared.pilot, "table") else None
+    table = prepared.pilot.table.assign(law=law_name, pilot=pilot, designed_on=dkey[0], vehicle=prepared.pilot.vehicle) \
+        if hasattr(prepared.pilot, "table") else None
     return records, rows, table
 
 
@@ -193,7 +285,9 @@ def main(argv: list[str] | None = None) -> int:
                     help="a hinf_sas output folder (controller_rotor23.npz, controller_seed8.npz) instead of "
                          "synthesising at the start")
     ap.add_argument("--pilots", default=None,
-                    help="comma list of pilot presets, each designed on every law (default jship,normal; --smoke jship)")
+                    help="comma list of pilot presets, each designed on every law; preset@rotor designed on the "
+                         "model with the rotor states, preset@baseline the baseline's pilot flown unchanged "
+                         f"(default {','.join(DEFAULT_PILOTS)}; --smoke jship)")
     ap.add_argument("--runs", type=int, default=None, help="runs per case, 1-5 (default 5; --smoke 1)")
     ap.add_argument("--no-certificate", action="store_true", help="do not fly the certificate level")
     ap.add_argument("--smoke", action="store_true",
@@ -212,10 +306,12 @@ def main(argv: list[str] | None = None) -> int:
     args.laws = names
     from heliship.pilot import preset_names
 
-    pil = (args.pilots or ("jship" if args.smoke else "jship,normal")).split(",")
+    pil = (args.pilots or ("jship" if args.smoke else ",".join(DEFAULT_PILOTS))).split(",")
     args.pilots = [p.strip() for p in pil if p.strip()]
-    if not args.pilots or any(p not in preset_names() for p in args.pilots):
-        ap.error(f"--pilots {args.pilots}: allowed {', '.join(preset_names())}")
+    if not args.pilots or any(pilot_spec(p)[0] not in preset_names() or pilot_spec(p)[1] not in PILOT_VARIANTS
+                              for p in args.pilots):
+        ap.error(f"--pilots {args.pilots}: each a preset of {', '.join(preset_names())}, optionally with "
+                 f"@rotor or @baseline (the pilot's variant)")
     if args.runs is None:
         args.runs = 1 if args.smoke else 5
     if not 1 <= args.runs <= 5:
@@ -243,7 +339,7 @@ def main(argv: list[str] | None = None) -> int:
                 levels.append(("certificate", cert))
             pr.phase("control laws")
             laws = _laws(args, pr)
-            cases, rows, pilot_tables, failed = {}, [], {}, {}
+            cases, rows, pilot_tables, failed, loops, designed = {}, [], {}, {}, {}, {}
             timings = {}
             for name, (sas, _, _) in laws.items():
                 t_law = time.perf_counter()
@@ -253,8 +349,21 @@ def main(argv: list[str] | None = None) -> int:
                             if lev[0] == "certificate" and wod != 30.0:
                                 continue   # the certificate is of the 30 deg WOD design
                             for gusts in GUSTS:
+                                preset, variant = pilot_spec(pil)
+                                same = (name, wod, gusts, lev[0], preset)
+                                if name == "baseline" and variant == "baseline" and same in cases:
+                                    # the baseline's own pilot: the runs of the plain preset, not flown twice
+                                    cases[(name, wod, gusts, lev[0], pil)] = cases[same]
+                                    rows += [{**r, "pilot": pil} for r in rows if (r["law"], r["wod_deg"], r["gusts"],
+                                             r["level"], r["pilot"]) == same]
+                                    if (name, preset, wod) in loops:
+                                        loops[(name, pil, wod)] = loops[(name, preset, wod)]
+                                    if (name, preset) in pilot_tables:
+                                        pilot_tables[(name, pil)] = pilot_tables[(name, preset)].assign(pilot=pil)
+                                    continue
                                 pr.phase(f"{name}, {pil} pilot: {wod:g} deg WOD, {gusts}, level {lev[0]}")
-                                rec, rw, ptab = fly_case(name, sas, wod, gusts, lev, pil, args, pr, failed)
+                                rec, rw, ptab = fly_case(name, sas, wod, gusts, lev, pil, args, pr, failed, loops,
+                                                         designed)
                                 cases[(name, wod, gusts, lev[0], pil)] = rec
                                 rows += rw
                                 if ptab is not None:
@@ -264,7 +373,8 @@ def main(argv: list[str] | None = None) -> int:
             predictions = _predictions(laws, levels)
             pr.phase("spectra, dB changes, linear prediction, figures")
             with atomic_output_dir(out) as tmp:
-                summary = report.write(tmp, cases, rows, laws, levels, predictions, pilot_tables, smoke=bool(args.smoke))
+                summary = report.write(tmp, cases, rows, laws, levels, predictions, pilot_tables, loops,
+                                       smoke=bool(args.smoke))
                 summary.update({"certificate_boundary_factor": cert_factor, "runs_per_case": args.runs,
                                 "pilots": list(args.pilots),
                                 "smoke": bool(args.smoke), "task_parameters": SMOKE if args.smoke else HOVER,

@@ -69,6 +69,27 @@ def prediction_table(specs, predictions):
     return pd.DataFrame(rows)
 
 
+def loop_table(loops, runs):
+    """``loops.csv``: per law, pilot and WOD the modes of the loop flown (aircraft, SAS, pilot)
+    linearised at the start: the largest real part, the count of unstable modes, the most unstable
+    one (real part, damped frequency, the states it lives in), against how the uniform-wind runs
+    of that loop ended (Table 5.1 gusts at every level: runs and stops)."""
+    rows = []
+    for (law, pil, wod), lm in loops.items():
+        un = lm.unstable()
+        top = un.iloc[0] if len(un) else None
+        flown = runs[(runs.law == law) & (runs.pilot == pil) & (runs.wod_deg == wod) & (runs.gusts == "table51")
+                     & (runs.run >= 0)]
+        rows.append({"law": law, "pilot": pil, "wod_deg": wod, "max_real_1_s": lm.max_real,
+                     "unstable_modes": int(len(un)),
+                     "top_real_1_s": np.nan if top is None else float(top.real_1_s),
+                     "top_omega_d_rad_s": np.nan if top is None else float(top.omega_d_rad_s),
+                     "top_time_to_double_s": np.nan if top is None else float(top.time_to_double_s),
+                     "top_states": "" if top is None else top.states,
+                     "table51_runs": int(len(flown)), "table51_stopped": int(flown.diverged.sum())})
+    return pd.DataFrame(rows)
+
+
 def spectra_dataset(specs, predictions):
     """``spectra.nc``: every composite autospectrum (NaN where not valid or not flown) and the predictions."""
     import xarray as xr
@@ -188,15 +209,17 @@ def figures(folder, cases, specs, predictions, laws):
     return written
 
 
-def write(folder, cases, rows, laws, levels, predictions, pilot_tables, *, smoke=False):
+def write(folder, cases, rows, laws, levels, predictions, pilot_tables, loops=None, *, smoke=False):
     """Write every file of the recipe into ``folder``; returns the summary dict (without wall times)."""
     runs = pd.DataFrame(rows)
     if pilot_tables:
-        cols = ["law", "pilot", "speed_kt", "channel", "target_rad_s", "crossover_rad_s", "phase_margin_deg",
+        cols = ["law", "pilot", "designed_on", "vehicle", "speed_kt", "channel", "target_rad_s", "crossover_rad_s", "phase_margin_deg",
                 "gain_margin_db", "bandwidth_rad_s", "met"]
         pd.concat(list(pilot_tables.values()), ignore_index=True)[cols].to_csv(folder / "pilots.csv", index=False,
                                                                              float_format="%.6g")
     runs.to_csv(folder / "runs.csv", index=False, float_format="%.6g")
+    lt = loop_table(loops or {}, runs)
+    lt.to_csv(folder / "loops.csv", index=False, float_format="%.6g")
     case_table(rows).to_csv(folder / "cases.csv", index=False, float_format="%.6g")
     specs = spectra_of(cases, SMOKE_WINDOWS_S if smoke else WINDOWS_S)
     db = db_table(specs)
@@ -216,6 +239,7 @@ def write(folder, cases, rows, laws, levels, predictions, pilot_tables, *, smoke
         "stops": stops[["law", "pilot", "wod_deg", "gusts", "level", "run", "stop_time_s", "stop_signal"]]
         .to_dict("records"),
         "figures": figs,
+        "loops": lt.to_dict("records"),
         "prediction_within_3db": (int(pred.within_3db.sum()), int(len(pred))) if len(pred) else (0, 0),
         "note": ("dB changes: 10 log10 of the 1-10 rad/s variance of the composite autospectrum against the "
                  "baseline's for the same pilot preset, WOD, turbulence and level; NaN where a case has no run "
