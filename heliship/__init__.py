@@ -10,6 +10,7 @@ The public API in brief::
     lin = heliship.linearize(model, hover, gusts=True)             # control.StateSpace, named
     heliship.modes(heliship.rigid_body(lin))                       # eigenvalues with mode names
     sim = heliship.simulate(model, hover, 10.0)                    # nonlinear time simulation
+    heliship.loop_modes(model, hover, controller=...)             # the loop flown, linearised at the start
 """
 
 import importlib.util as _importlib_util
@@ -46,7 +47,7 @@ from .linear import (decoupled, linear_table, linearize, modes, read_table, rigi
                      stability_derivatives)
 from .model import Model, load_model
 from .trim import TrimResult, TrimSpec, TrimSweep, trim, trim_sweep
-from .simulation import Simulation, simulate  # noqa: E402  (after trim: the simulation layer uses it)
+from .simulation import LoopModes, Simulation, loop_modes, simulate  # noqa: E402  (after trim: the simulation layer uses it)
 
 __version__ = "0.1.0"
 
@@ -54,5 +55,5 @@ __all__ = [
     "load_aircraft", "load_model", "Model", "trim", "trim_sweep", "TrimSpec", "TrimResult", "TrimSweep",
     "HelishipError", "ModelDataError", "ConfigurationError", "FlightConditionError", "TrimError",
     "SynthesisError", "SimulationError", "simulate", "Simulation", "linearize", "rigid_body", "decoupled", "modes", "stability_derivatives",
-    "linear_table", "read_table",
+    "linear_table", "read_table", "loop_modes", "LoopModes",
 ]

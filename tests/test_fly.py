@@ -40,6 +40,7 @@ def _setup(**kw):
                             "airwake='none', got airwake='time-varying'"),
     (dict(gusts="table51", airwake="none", wod_deg=45.0), "Table 5.1 has filters for WOD 0, 30 deg, the task "
                                                           "flies at 45 deg"),
+    (dict(pilot_vehicle="blade"), "pilot_vehicle must be one of rigid, rotor, got 'blade'"),
 ])
 def test_validation_errors(kw, match):
     with pytest.raises(ConfigurationError, match=match):
@@ -258,6 +259,7 @@ def test_cli_short_flight(tmp_path):
     (["fly", "landing", "--wod", "15", "--airwake", "steady"], "wod_deg = 15 is not available"),
     (["fly", "landing", "--airwake", "steady", "--airwake-file", "missing.nc"], "file not found"),
     (["fly", "landing", "--pilot", "lazy"], "unknown pilot preset"),
+    (["fly", "landing", "--pilot-vehicle", "blade"], "'blade' is not one of 'rigid', 'rotor'"),
     (["fly", "landing", "--runs", "0"], "outside the allowed range"),
     (["fly", "landing", "--airwake", "steady", "--airwake-level", "loud"], "airwake_level must be one of"),
     (["fly", "landing", "--airwake", "steady", "--airwake-level", "12"], "factor in [0, 10]"),

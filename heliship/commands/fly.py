@@ -42,6 +42,9 @@ def _stderr(msg):
 @click.option("--pilot", default="jship", show_default=True,
               help="OCM pilot: preset jship, relaxed, normal or tight (designed over the task's airspeeds), "
                    "or a pilot file of 'heliship pilot design' (.nc).")
+@click.option("--pilot-vehicle", type=click.Choice(["rigid", "rotor"]), default="rigid", show_default=True,
+              help="The aircraft model a preset pilot is designed on: the seed's residualised 9-state rigid body, "
+                   "or with the rotor and inflow states.")
 @click.option("--sas", default="baseline", show_default=True,
               help="baseline (the seed's SAS as heliship reads it), genhel (GENHEL's SAS), baseline+fps, "
                    "genhel+fps (with the FPS), none, or a SAS TOML file (format of "
@@ -62,8 +65,8 @@ def _stderr(msg):
               help="Compile the simulation step to C (cached on disk; the first build takes about a minute).")
 @click.option("--figures/--no-figures", default=True, show_default=True, help="Write DIR/figures/*.png.")
 @click.option("-o", "--output", required=True, help="Output folder (created; replaced atomically if it exists).")
-def fly(task, wod, airwake, pilot, sas, runs, airwake_file, seed, airwake_level, t_final, dt, wind, workers, compile_,
-        figures, output):
+def fly(task, wod, airwake, pilot, pilot_vehicle, sas, runs, airwake_file, seed, airwake_level, t_final, dt, wind,
+        workers, compile_, figures, output):
     """Fly TASK (departure, approach, jship_0, jship_30, station_keeping, lateral_traverse, landing)
     with the scheduled OCM pilot through the SAS on the nonlinear UH-60A."""
     from ..errors import ConfigurationError, HelishipError
@@ -85,10 +88,10 @@ def fly(task, wod, airwake, pilot, sas, runs, airwake_file, seed, airwake_level,
         level = parse_level(airwake_level, what="airwake_level")
     except ConfigurationError as exc:
         raise click.BadParameter(str(exc), param_hint="--airwake-level") from None
-    setup = FlightSetup(task, wod_deg=wod, airwake=airwake, pilot=pilot, sas=sas, wind_kt=wind,
-                        airwake_file=airwake_file, airwake_level=level, dt_s=dt, t_final_s=t_final, compile=compile_)
+    setup = FlightSetup(task, wod_deg=wod, airwake=airwake, pilot=pilot, pilot_vehicle=pilot_vehicle, sas=sas,
+                        wind_kt=wind, airwake_file=airwake_file, airwake_level=level, dt_s=dt, t_final_s=t_final, compile=compile_)
     hints = {"task": "TASK", "wod": "--wod", "airwake_file": "--airwake-file", "airwake": "--airwake",
-             "pilot": "--pilot", "sas": "--sas", "dt_s": "--dt", "t_final_s": "--t-final", "wind_kt": "--wind"}
+             "pilot_vehicle": "--pilot-vehicle", "pilot": "--pilot", "sas": "--sas", "dt_s": "--dt", "t_final_s": "--t-final", "wind_kt": "--wind"}
     try:
         setup.validate()
     except (ConfigurationError, HelishipError) as exc:

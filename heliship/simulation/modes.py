@@ -57,6 +57,37 @@ class LoopModes:
     carry_names: tuple
     dt_s: float
     jacobian: np.ndarray = field(repr=False)
+    noise_jacobian: np.ndarray | None = field(default=None, repr=False)
+    noise_psd: float = 1.0
+
+    def psd(self, names, omega):
+        """One-sided PSD [unit^2/(rad/s)] of carry states ``names`` (e.g. ``"p"`` or
+        ``"held.pilot.delta_lat"``, a controller's command) driven by the gusts' white noise,
+        at ``omega`` [rad/s, below the Nyquist frequency ``pi / dt``]: ``psd_w sum_j |H_kj|^2``
+        with ``H(z) = (z I - J)^-1 B_w`` at ``z = exp(j omega dt)`` (the sampled loop: what the
+        autospectrum of a run's record estimates). Needs ``loop_modes(..., gusts=...)`` and a
+        stable loop. Returns a dict name -> array."""
+        if self.noise_jacobian is None:
+            raise ConfigurationError("psd: the loop was linearised without gusts (loop_modes(..., gusts=...))")
+        if not self.stable:
+            raise ConfigurationError(f"psd: the loop is unstable at the start (largest real part "
+                                     f"{self.max_real:+.4f} 1/s): it has no stationary spectrum")
+        names = [names] if isinstance(names, str) else list(names)
+        bad = [n for n in names if n not in self.carry_names]
+        if bad:
+            raise ConfigurationError(f"psd: {bad} are not in the loop's carry (e.g. {self.carry_names[:9]})")
+        w = np.atleast_1d(np.asarray(omega, float))
+        if np.any(~np.isfinite(w)) or np.any(w < 0) or np.any(w >= math.pi / self.dt_s):
+            raise ConfigurationError(f"psd: omega must be in [0, {math.pi / self.dt_s:.4g}) rad/s (the Nyquist "
+                                     f"frequency of the {self.dt_s:g} s step)")
+        idx = [self.carry_names.index(n) for n in names]
+        J, Bw = self.jacobian, self.noise_jacobian
+        eye = np.eye(J.shape[0])
+        out = np.empty((len(idx), w.size))
+        for k, wk in enumerate(w):
+            H = np.linalg.solve(np.exp(1j * wk * self.dt_s) * eye - J, Bw)[idx]
+            out[:, k] = self.noise_psd * np.sum(np.abs(H) ** 2, axis=1)
+        return {n: out[i].reshape(np.shape(omega)) for i, n in enumerate(names)}
 
     @property
     def max_real(self) -> float:
@@ -116,7 +147,7 @@ def _carry_names(model, step, controllers):
 
 
 def loop_modes(model, initial, *, controller=None, dt_s=0.01, wind=None, u0=None, t_s=0.0,
-               ship_motion=None) -> LoopModes:
+               ship_motion=None, gusts=None) -> LoopModes:
     """The modes of the loop :func:`~heliship.simulation.simulate` would fly from ``initial``.
 
     Parameters
@@ -134,6 +165,9 @@ def loop_modes(model, initial, *, controller=None, dt_s=0.01, wind=None, u0=None
         The time at which the step is linearised (for controllers whose references move).
     ship_motion : ShipMotion, optional
         For the ship-axes signals (default the stationary ship).
+    gusts : StochasticGusts, optional
+        The Table 5.1 shaping filters in the loop (their states join the carry and their poles
+        the modes), with the Jacobian from their white noise for :meth:`LoopModes.psd`.
 
     Returns
     -------
@@ -158,9 +192,18 @@ def loop_modes(model, initial, *, controller=None, dt_s=0.01, wind=None, u0=None
     if wind_e.size != 3 or not np.all(np.isfinite(wind_e)):
         raise ConfigurationError("wind: 3 finite numbers (north, east, down) [ft/s]")
     ctrls = _controllers(controller)
+    gfilter, noise_psd = None, 1.0
+    if gusts is not None:
+        from .gusts import StochasticGusts
+
+        if not isinstance(gusts, StochasticGusts):
+            raise ConfigurationError(f"gusts: a StochasticGusts (the Table 5.1 filters), got {type(gusts).__name__}")
+        gfilter = gusts.filter()
+        noise_psd = 1.0 if gusts.noise == "unit_psd" else dt / math.pi   # one-sided PSD of the held samples
     pilot0 = np.asarray(u_trim, float)
     op = operating_point(model, x0, pilot0, np.zeros(6), wind_e, ship_motion)
-    step = build_step(model, dt=dt, controllers=ctrls, ship_motion=ship_motion, operating_point=op, cse=False)
+    step = build_step(model, dt=dt, gust_filter=gfilter, controllers=ctrls, ship_motion=ship_motion,
+                      operating_point=op, cse=False)
     lay = step.layout
     X0 = initial_carry(step, ctrls, op, x0, np.zeros(lay.n_g), pilot0)
     P0 = np.zeros(lay.n_input)
@@ -169,8 +212,13 @@ def loop_modes(model, initial, *, controller=None, dt_s=0.01, wind=None, u0=None
     P0[ps["pilot"]] = pilot0
     P0[ps["wind"]] = wind_e
     X = ca.MX.sym("X", lay.n_carry)
-    Xn = step.fn(X, ca.DM(P0))[0]
-    J = np.asarray(ca.Function("loop_jacobian", [X], [ca.jacobian(Xn, X)])(X0), float)
+    N = ca.MX.sym("N", lay.n_noise)
+    P = ca.vertcat(ca.DM(P0[:ps["noise"].start]), N, ca.DM(P0[ps["noise"].stop:]))
+    Xn = step.fn(X, P)[0]
+    jac = ca.Function("loop_jacobian", [X, N], [ca.jacobian(Xn, X), ca.jacobian(Xn, N)])
+    Jd, Bd = jac(X0, np.zeros(lay.n_noise))
+    J = np.asarray(Jd, float)
+    Bw = np.asarray(Bd, float) if lay.n_noise else None
     z, V = np.linalg.eig(J)
     keep = np.abs(z) > 1e-9
     W = np.linalg.inv(V)
@@ -184,4 +232,5 @@ def loop_modes(model, initial, *, controller=None, dt_s=0.01, wind=None, u0=None
         col = P[:, k] / max(P[:, k].sum(), 1e-300)
         idx = np.argsort(-col)[:8]
         part.append({names[i]: float(col[i]) for i in idx if col[i] > 1e-3})
-    return LoopModes(s=s[order], z=z[order], participation=part, carry_names=names, dt_s=dt, jacobian=J)
+    return LoopModes(s=s[order], z=z[order], participation=part, carry_names=names, dt_s=dt, jacobian=J,
+                     noise_jacobian=Bw, noise_psd=noise_psd)

@@ -279,12 +279,15 @@ class PreparedFlight:
 
     def loop_modes(self, *, pilot_nonlinearities=False):
         """The modes of the loop flown (aircraft, stabilisation and pilot) linearised at the start, in
-        the steady wind (:func:`heliship.simulation.loop_modes`). By default the pilot's deadband and
-        hysteresis are left out: at their centre they would open the height loop in the linearisation."""
+        the steady wind (:func:`heliship.simulation.loop_modes`), with the set-up's Table 5.1 CG gusts
+        if it has them (then :meth:`~heliship.simulation.LoopModes.psd` predicts their spectra). By
+        default the pilot's deadband and hysteresis are left out: at their centre they would open
+        the height loop in the linearisation."""
         from heliship.simulation import loop_modes
 
         return loop_modes(self.model, (self.x0, self.u0), controller=self.controllers(
-            pilot_nonlinearities=pilot_nonlinearities), dt_s=float(self.setup.dt_s), wind=self.wind_earth)
+            pilot_nonlinearities=pilot_nonlinearities), dt_s=float(self.setup.dt_s), wind=self.wind_earth,
+            gusts=self.gusts(0))
 
     def field(self, seed: int = 0):
         """The airwake field (synthetic of realisation ``seed``, or the file); None for ``airwake="none"``."""

@@ -124,6 +124,22 @@ def predicted_rate_psd(law, plant, wod, factor, omega=OMEGA):
     return {s: psd[s] * factor ** 2 * (180.0 / np.pi) ** 2 for s in RATES}
 
 
+def predicted_loop_psd(loop, factor, omega=OMEGA):
+    """The PSDs of the rates [(deg/s)^2/(rad/s)] and the pilot's sticks [%^2/(rad/s)] that the flown
+    loop linearised at the start predicts (:meth:`heliship.simulation.LoopModes.psd`: aircraft,
+    SAS and pilot, in the Table 5.1 gusts of the level ``loop`` was built at, ``loop_factor``), at
+    the level ``factor``; None for a loop that is unstable at the start."""
+    lm, loop_factor = loop
+    if not lm.stable:
+        return None
+    names = list(RATES) + [f"held.pilot.delta_{s}" for s in STICKS]
+    psd = lm.psd(names, omega)
+    g = (float(factor) / float(loop_factor)) ** 2
+    out = {s: psd[s] * g * (180.0 / np.pi) ** 2 for s in RATES}
+    out.update({s: psd[f"held.pilot.delta_{s}"] * g for s in STICKS})
+    return out
+
+
 def prediction_error(pred, spec, band=PREDICTION_BAND_RAD_S):
     """Mean and largest ``10 log10(measured / predicted)`` over ``band`` [dB] where the spectrum is valid."""
     if spec is None:
@@ -133,3 +149,13 @@ def prediction_error(pred, spec, band=PREDICTION_BAND_RAD_S):
         return math.nan, math.nan
     d = 10 * np.log10(spec.psd[m] / pred[m])
     return float(d.mean()), float(d[np.argmax(np.abs(d))])
+
+
+def within_3db_fraction(pred, spec, band=PREDICTION_BAND_RAD_S):
+    """The fraction of the valid frequencies in ``band`` where measured and predicted agree within 3 dB."""
+    if spec is None:
+        return math.nan
+    m = spec.valid & (spec.omega >= band[0]) & (spec.omega <= band[1]) & (spec.psd > 0)
+    if not m.any():
+        return math.nan
+    return float(np.mean(np.abs(10 * np.log10(spec.psd[m] / pred[m])) <= 3.0))

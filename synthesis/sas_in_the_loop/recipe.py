@@ -44,9 +44,12 @@ Written to ``-o DIR`` (replaced as a whole once everything is written):
 ``cases.csv``      the runs of a case averaged (law, WOD, gusts, level).
 ``db_change.csv``  per case and signal: the 1-10 rad/s variance of the composite autospectrum
                    against the baseline's, in dB (negative: the law lowers it).
-``prediction.csv`` the rate PSD predicted by the linear design (SAS closed, no pilot) against the
-                   Table 5.1 runs' spectra over 0.5-10 rad/s: mean and largest difference, dB.
-``spectra.nc``     every composite autospectrum and the predictions (NetCDF, units attributes).
+``prediction.csv`` two linear predictions against the Table 5.1 runs' spectra over 0.5-10 rad/s
+                   (mean and largest difference, dB; fraction of frequencies within 3 dB):
+                   ``sas_only``, the linear design's rate PSD (SAS closed, no pilot), and
+                   ``flown_loop``, the loop flown (aircraft, SAS, pilot) linearised at the start
+                   (:meth:`~heliship.simulation.LoopModes.psd`), rates and sticks.
+``spectra.nc``     every composite autospectrum and both predictions (NetCDF, units attributes).
 ``histories.nc``   the hold of every run: rates, sticks, SAS outputs.
 ``figures/``       time histories (seed Figs. 5.23-5.28), spectra (Figs. 5.29-5.30), prediction.
 ``summary.json``   laws (order, source), levels, counts, wall times.
@@ -256,7 +259,7 @@ def fly_case(law_name, sas, wod, gusts, level, pilot, args, pr, failed, loops=No
                      "stop_message": why}], None
     if loops is not None and (law_name, pilot, wod) not in loops:
         pr.say(f"{law_name}, {pilot} pilot, {wod:g} deg WOD: the loop's modes at the start")
-        loops[(law_name, pilot, wod)] = prepared.loop_modes()
+        loops[(law_name, pilot, wod)] = (prepared.loop_modes(), level[1])
     t0 = sum(ph.duration_s for ph in prepared.trajectory.phases if ph.name != "hold")
     n = args.runs
     records, rows = [], []

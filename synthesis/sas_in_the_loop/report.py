@@ -7,9 +7,10 @@ import numpy as np
 import pandas as pd
 
 from .analysis import (BAND_RAD_S, OMEGA, PREDICTION_BAND_RAD_S, RATES, SAS, SMOKE_WINDOWS_S, STICKS, WINDOWS_S,
-                       band_db, prediction_error, spectra)
+                       band_db, predicted_loop_psd, prediction_error, spectra, within_3db_fraction)
 
 SIGNALS = RATES + STICKS + SAS
+CASE_FIELDS = ("law", "wod_deg", "gusts", "level", "pilot")   # the order of a case key
 UNITS = {**{s: "deg/s" for s in RATES}, **{s: "%" for s in STICKS + SAS}}
 
 
@@ -52,20 +53,42 @@ def db_table(specs):
     return pd.DataFrame(rows)
 
 
-def prediction_table(specs, predictions):
-    """``prediction.csv``: the linear prediction against the Table 5.1 runs per law, WOD and rate."""
+def loop_predictions(loops, levels):
+    """(law, WOD, level, pilot) -> the flown loop's predicted PSDs (:func:`.analysis.predicted_loop_psd`),
+    for every stable loop and level."""
+    out = {}
+    for (law, pil, wod), loop in loops.items():
+        for lev, factor in levels:
+            pred = predicted_loop_psd(loop, factor)
+            if pred is not None:
+                out[(law, wod, lev, pil)] = pred
+    return out
+
+
+def prediction_table(specs, predictions, pilot_predictions=None):
+    """``prediction.csv``: the linear predictions against the Table 5.1 runs per law, pilot, WOD and
+    signal. ``model`` ``sas_only``: the linear design's (the SAS closed on the 24-state model, no
+    pilot; the rates); ``flown_loop``: the loop flown linearised at the start (aircraft, SAS and
+    pilot; the rates and the pilot's sticks). Mean and largest difference (measured over
+    predicted, dB) and the fraction of frequencies within 3 dB over 0.5-10 rad/s."""
     rows = []
+    band = f"{PREDICTION_BAND_RAD_S[0]:g}-{PREDICTION_BAND_RAD_S[1]:g}"
     for key, sp in specs.items():
         law, wod, gusts, level, pil = key
-        if gusts != "table51" or (law, wod, level) not in predictions:
+        if gusts != "table51":
             continue
-        pred = predictions[(law, wod, level)]
-        for s in RATES:
-            mean_db, worst_db = prediction_error(pred[s], sp[s])
-            rows.append({"law": law, "pilot": pil, "wod_deg": wod, "level": level, "signal": s,
-                         "band_rad_s": f"{PREDICTION_BAND_RAD_S[0]:g}-{PREDICTION_BAND_RAD_S[1]:g}",
-                         "mean_db": mean_db, "largest_db": worst_db,
-                         "within_3db": bool(np.isfinite(worst_db) and abs(worst_db) <= 3.0)})
+        cands = []
+        if (law, wod, level) in predictions:
+            cands.append(("sas_only", predictions[(law, wod, level)], RATES))
+        if pilot_predictions and (law, wod, level, pil) in pilot_predictions:
+            cands.append(("flown_loop", pilot_predictions[(law, wod, level, pil)], RATES + STICKS))
+        for model, pred, signals in cands:
+            for s in signals:
+                mean_db, worst_db = prediction_error(pred[s], sp[s])
+                rows.append({"law": law, "pilot": pil, "wod_deg": wod, "level": level, "model": model, "signal": s,
+                             "band_rad_s": band, "mean_db": mean_db, "largest_db": worst_db,
+                             "fraction_within_3db": within_3db_fraction(pred[s], sp[s]),
+                             "within_3db": bool(np.isfinite(worst_db) and abs(worst_db) <= 3.0)})
     return pd.DataFrame(rows)
 
 
@@ -75,7 +98,7 @@ def loop_table(loops, runs):
     one (real part, damped frequency, the states it lives in), against how the uniform-wind runs
     of that loop ended (Table 5.1 gusts at every level: runs and stops)."""
     rows = []
-    for (law, pil, wod), lm in loops.items():
+    for (law, pil, wod), (lm, _) in loops.items():
         un = lm.unstable()
         top = un.iloc[0] if len(un) else None
         flown = runs[(runs.law == law) & (runs.pilot == pil) & (runs.wod_deg == wod) & (runs.gusts == "table51")
@@ -90,7 +113,7 @@ def loop_table(loops, runs):
     return pd.DataFrame(rows)
 
 
-def spectra_dataset(specs, predictions):
+def spectra_dataset(specs, predictions, pilot_predictions=None):
     """``spectra.nc``: every composite autospectrum (NaN where not valid or not flown) and the predictions."""
     import xarray as xr
 
@@ -98,7 +121,7 @@ def spectra_dataset(specs, predictions):
     coords = {"case": np.arange(len(keys)), "omega": OMEGA}
     ds = xr.Dataset(coords=coords)
     ds["omega"].attrs.update(units="rad/s", long_name="frequency")
-    for i, field in enumerate(("law", "pilot", "wod_deg", "gusts", "level")):
+    for i, field in enumerate(CASE_FIELDS):
         ds[field] = ("case", np.array([k[i] for k in keys]))
     ds["wod_deg"].attrs["units"] = "deg"
     for s in SIGNALS:
@@ -117,6 +140,15 @@ def spectra_dataset(specs, predictions):
                 arr[i] = p[s]
         ds[f"predicted_psd_{s}"] = (("case", "omega"), arr, {
             "units": "(deg/s)^2/(rad/s)", "long_name": f"linear prediction of the {s} PSD (SAS closed, no pilot)"})
+    for s in RATES + STICKS:
+        arr = np.full((len(keys), OMEGA.size), np.nan)
+        for i, k in enumerate(keys):
+            p = (pilot_predictions or {}).get((k[0], k[1], k[3], k[4]))
+            if p is not None and k[2] == "table51":
+                arr[i] = p[s]
+        ds[f"flown_loop_psd_{s}"] = (("case", "omega"), arr, {
+            "units": f"({UNITS[s]})^2/(rad/s)",
+            "long_name": f"{s} PSD of the flown loop (aircraft, SAS, pilot) linearised at the start, Table 5.1 gusts"})
     ds.attrs.update(conventions="one-sided PSD in rad/s: integral over omega = variance", source="heliship")
     return ds
 
@@ -133,7 +165,7 @@ def histories_dataset(cases):
     dt = float(np.diff(cases[keys[0]][0]["t"][:2])[0]) if n_t > 1 else 0.01
     ds = xr.Dataset(coords={"case": np.arange(len(keys)), "run": np.arange(n_run), "t": np.arange(n_t) * dt})
     ds["t"].attrs.update(units="s", long_name="time from the start of the hold")
-    for i, field in enumerate(("law", "wod_deg", "gusts", "level", "pilot")):
+    for i, field in enumerate(CASE_FIELDS):
         ds[field] = ("case", np.array([k[i] for k in keys]))
     for s in SIGNALS:
         arr = np.full((len(keys), n_run, n_t), np.nan, np.float32)
@@ -155,7 +187,7 @@ def _save(fig, folder, name):
     return name
 
 
-def figures(folder, cases, specs, predictions, laws):
+def figures(folder, cases, specs, predictions, laws, pilot_predictions=None):
     """Time histories (one run), spectra and the prediction, per WOD and turbulence, for each pilot."""
     import matplotlib
 
@@ -195,6 +227,9 @@ def figures(folder, cases, specs, predictions, laws):
                 p = predictions.get((law, wod, level))
                 if s in RATES and p is not None and gusts == "table51":
                     ax.semilogx(OMEGA, 10 * np.log10(p[s]), color=colors[law], lw=0.8, ls=":")
+                q = (pilot_predictions or {}).get((law, wod, level, pil))
+                if q is not None and gusts == "table51":
+                    ax.semilogx(OMEGA, 10 * np.log10(q[s]), color=colors[law], lw=0.8, ls="--")
             ax.axvspan(*BAND_RAD_S, color="0.92", zorder=0)
             ax.set_title(f"{s} [{UNITS[s]}]", fontsize=9)
             ax.set_ylabel("PSD [dB re unit^2/(rad/s)]", fontsize=7)
@@ -204,7 +239,8 @@ def figures(folder, cases, specs, predictions, laws):
         for ax in axes[1]:
             ax.set_xlabel("frequency [rad/s]")
         fig.suptitle(f"Composite autospectra, {wod:g} deg WOD, {gusts}, level {level}, {pil} pilot "
-                     f"(dotted: linear prediction, SAS closed, no pilot; shaded: 1-10 rad/s)", fontsize=9)
+                     f"(dotted: linear design, SAS closed, no pilot; dashed: the flown loop linearised, with the pilot; "
+                     f"shaded: 1-10 rad/s)", fontsize=9)
         written.append(_save(fig, folder, f"spectra_{tag}.png"))
     return written
 
@@ -224,13 +260,14 @@ def write(folder, cases, rows, laws, levels, predictions, pilot_tables, loops=No
     specs = spectra_of(cases, SMOKE_WINDOWS_S if smoke else WINDOWS_S)
     db = db_table(specs)
     db.to_csv(folder / "db_change.csv", index=False, float_format="%.4g")
-    pred = prediction_table(specs, predictions)
+    pilot_pred = loop_predictions(loops or {}, levels)
+    pred = prediction_table(specs, predictions, pilot_pred)
     pred.to_csv(folder / "prediction.csv", index=False, float_format="%.4g")
-    spectra_dataset(specs, predictions).to_netcdf(folder / "spectra.nc")
+    spectra_dataset(specs, predictions, pilot_pred).to_netcdf(folder / "spectra.nc")
     hist = histories_dataset(cases)
     if hist is not None:
         hist.to_netcdf(folder / "histories.nc")
-    figs = figures(folder / "figures", cases, specs, predictions, list(laws))
+    figs = figures(folder / "figures", cases, specs, predictions, list(laws), pilot_pred)
     stops = runs[runs.diverged]
     return {
         "laws": {k: v[2] for k, v in laws.items()},
@@ -240,7 +277,8 @@ def write(folder, cases, rows, laws, levels, predictions, pilot_tables, loops=No
         .to_dict("records"),
         "figures": figs,
         "loops": lt.to_dict("records"),
-        "prediction_within_3db": (int(pred.within_3db.sum()), int(len(pred))) if len(pred) else (0, 0),
+        "prediction_within_3db": ({m: [int(g.within_3db.sum()), int(len(g))] for m, g in pred.groupby("model")}
+                                  if len(pred) else {}),
         "note": ("dB changes: 10 log10 of the 1-10 rad/s variance of the composite autospectrum against the "
                  "baseline's for the same pilot preset, WOD, turbulence and level; NaN where a case has no run "
                  "that flew its whole hold"),
