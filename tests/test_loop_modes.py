@@ -95,3 +95,29 @@ def test_loop_modes_table_and_repr(model, trim30):
 def test_loop_modes_refuses_bad_step(model, trim30):
     with pytest.raises(ConfigurationError, match=r"dt_s = 0.5 is outside the allowed range \(0, 0.1\] s"):
         loop_modes(model, trim30, dt_s=0.5)
+
+
+def test_gust_spectra_of_a_flown_loop_integrate_to_its_variance():
+    # the station-keeping loop at 30 kt (baseline SAS, jship pilot) in the Table 5.1 30 deg gusts:
+    # stable at the start, and its one-sided PSDs integrate over 0..pi/dt to the variances of the
+    # discrete Lyapunov equation with samples of variance pi/dt (heliship's unit-PSD convention)
+    import scipy.linalg
+
+    from heliship.tasks import FlightSetup, prepare
+
+    p = prepare(FlightSetup(task="station_keeping", wod_deg=30.0, gusts="table51",
+                            task_parameters={"lead_in_speed": 0.0, "hold_time": 40.0}, compile=False))
+    lm = p.loop_modes()
+    assert lm.stable and lm.noise_jacobian.shape == (len(lm.carry_names), 6)
+    S = scipy.linalg.solve_discrete_lyapunov(lm.jacobian, (np.pi / DT) * lm.noise_psd *
+                                             lm.noise_jacobian @ lm.noise_jacobian.T)
+    w = np.linspace(0.0, np.pi / DT * (1 - 1e-9), 20001)
+    for name in ("p", "q", "held.pilot.delta_lon"):
+        i = lm.carry_names.index(name)
+        assert np.trapezoid(lm.psd(name, w)[name], w) == pytest.approx(S[i, i], rel=1e-6)
+    with pytest.raises(ConfigurationError, match="omega must be in"):
+        lm.psd("p", [400.0])
+    with pytest.raises(ConfigurationError, match="not in the loop's carry"):
+        lm.psd("beta", [1.0])
+    with pytest.raises(ConfigurationError, match="linearised without gusts"):
+        lm.__class__(**{**lm.__dict__, "noise_jacobian": None}).psd("p", [1.0])

@@ -180,6 +180,14 @@ def test_smoke_run_writes_every_file(recipe, tmp_path):
 
     with xr.open_dataset(out / "spectra.nc") as ds:
         assert ds["psd_p"].attrs["units"] == "(deg/s)^2/(rad/s)" and ds["omega"].attrs["units"] == "rad/s"
+        assert set(ds["pilot"].values) == {"jship"} and set(ds["wod_deg"].values) == {30.0}
+        assert set(ds["gusts"].values) == {"table51", "airwake"} and set(ds["level"].values) == {"seed_hover"}
+        assert ds["flown_loop_psd_lon"].attrs["units"] == "(%)^2/(rad/s)"
+    pred = pd.read_csv(out / "prediction.csv")
+    # the flown-loop prediction exists only for the stable loop (the baseline's)
+    assert set(pred[pred.model == "flown_loop"].law) == {"baseline"}
+    assert set(pred[pred.model == "sas_only"].law) == {"baseline", "optimized"}
+    assert set(pred[pred.model == "flown_loop"].signal) == {"p", "q", "r", "lat", "lon", "col", "ped"}
 
 
 @pytest.mark.slow

@@ -174,14 +174,16 @@ def pilot_spec(label):
     return preset, variant or "rigid"
 
 
-PILOT_TOLERANCE = 0.05    # a pilot is flown when every crossover is within 5 % of its target
+PILOT_TOLERANCE = 0.05
+"""A pilot is flown when every crossover is within 5 % of its target (the study's choice: a near miss
+is flown and flagged, ``met`` False in ``pilots.csv``, rather than dropped)."""
 
 
 _TABLES = {}
 
 
 def design_pilot_on(sas, label, setup):
-    """The pilot ``label`` (a preset, optionally ``@rotor``) designed on the stabilisation ``sas`` at
+    """The pilot ``label`` (a preset, optionally ``@rotor`` or ``@baseline``) designed on ``sas`` at
     the set-up's design speeds: ``(ScheduledPilot, None)``, or ``(None, reason)`` when no design has
     every crossover within :data:`PILOT_TOLERANCE` of its target. Where the exact target is out of
     reach the nearest design is kept (``met`` False in its table): with the optimised SAS the roll
@@ -189,6 +191,7 @@ def design_pilot_on(sas, label, setup):
     puts the crossover exactly at 2.75 rad/s."""
     import heliship
     from heliship.design.plants import default_model
+    from heliship.errors import HelishipError
     from heliship.pilot import design_pilot
     from heliship.tasks.afcs import design_law
 
@@ -205,7 +208,7 @@ def design_pilot_on(sas, label, setup):
     law = "baseline" if isinstance(sas, str) and sas == "baseline" else design_law(sas)
     try:
         sp = design_pilot(_TABLES[key], preset, speeds_kt=speeds, sas=law, vehicle=vehicle, strict=False)
-    except Exception as exc:   # noqa: BLE001 - a failed design is a finding of the study, kept with its reason
+    except HelishipError as exc:   # a failed design is a finding of the study, kept with its reason
         return None, f"{type(exc).__name__}: {exc}"
     t = sp.table
     rel = (t.crossover_rad_s - t.target_rad_s).abs() / t.target_rad_s
