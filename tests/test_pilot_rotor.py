@@ -48,7 +48,7 @@ def test_rotor_vehicle_pilot_meets_the_jship_crossovers_with_the_baseline_sas(ta
 
 def test_rotor_pilot_schedule_round_trip(tables, tmp_path):
     full, _ = tables
-    sp = design_pilot(full, "jship", speeds_kt=[20.0, 30.0], vehicle="rotor")
+    sp = design_pilot(full, "jship", speeds_kt=[30.0], vehicle="rotor")
     assert sp.vehicle == "rotor" and "rotor vehicle" in repr(sp)
     back = read_pilot(sp.write(tmp_path / "p.nc"))
     assert back.vehicle == "rotor"

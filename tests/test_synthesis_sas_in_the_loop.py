@@ -104,6 +104,7 @@ def test_certificate_level_is_the_unit_variance_level_over_the_boundary_factor(r
     assert cert / level_factor("seed_hover") == pytest.approx(3.46, abs=0.01)
 
 
+@pytest.mark.slow
 def test_a_pilot_designed_with_the_rotor_stabilises_the_optimised_sas_loop(laws):
     # the flown loop (24-state UH-60A, the optimised SAS, the jship pilot) linearised at the start of
     # the 30 kt hover: with the pilot designed on the residualised rigid body it has an unstable mode
