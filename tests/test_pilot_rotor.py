@@ -26,6 +26,9 @@ def test_rotor_vehicle_is_the_full_model(tables):
     assert list(p.state_names[:nx]) == list(RIGID) + [n for n in names if n not in RIGID]
     lam = np.sort_complex(np.linalg.eigvals(np.asarray(sys.A)))
     lam_p = np.sort_complex(np.linalg.eigvals(p.Av[:nx, :nx]))
+    # the vehicle block is a permutation of the full A (similar matrices: the same eigenvalues);
+    # 1e-9 is the eigensolver's rounding on this 25-state matrix (|lambda| up to 50 rad/s); a
+    # residualised or SAS-closed block would move the rotor and rigid-body modes by 1e-2 or more
     np.testing.assert_allclose(lam_p, lam, rtol=1e-9, atol=1e-9)
     # a decoupled axis: its rigid-body states and all the rotor and inflow states
     lat = pilot_plant(full, "lat", speed_kt=30.0, vehicle="rotor")
